@@ -1,1 +1,21 @@
-//! placeholder
+//! aerofdi: data-driven sensor fault isolation and estimation for aircraft, after Cartocci et al.,
+//! "A Comprehensive Case Study of Data-Driven Methods for Robust Aircraft Sensor Fault Isolation",
+//! Sensors 21 (2021) 1645.
+//!
+//! The modules follow the method: [`config`] and [`data`] (flight logs in) → [`identify`] (linear
+//! sensor models, residual covariance and transformation, §7 and §4) → [`model`] (the model file)
+//! → [`report`] (tables and figures). Per-sample residuals, isolation and belief live in the
+//! `no_std` crate `aerofdi-core`.
+
+pub mod config;
+pub mod data;
+pub mod error;
+pub mod identify;
+pub mod model;
+pub mod report;
+
+pub use config::Config;
+pub use data::Flight;
+pub use error::{Error, Result};
+pub use identify::fit;
+pub use model::Model;

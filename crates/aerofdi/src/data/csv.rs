@@ -1,0 +1,335 @@
+//! CSV flight logs: a header row, any column order, extra columns ignored.
+
+use std::path::Path;
+
+use crate::config::Config;
+use crate::data::Flight;
+use crate::error::{Error, Result};
+
+/// How many bad cells an error message lists before it only counts.
+const LISTED: usize = 5;
+
+/// Reads a CSV flight log with the columns `config` names.
+///
+/// Empty cells are missing values. Errors name the file, the line (the header is line 1) and the
+/// column: a missing column, a non-numeric cell, a non-finite value in a used row (all counted,
+/// the first few listed), a time that does not increase, a time step other than `sample_time`,
+/// and a flight in which the sample rule selects no row.
+pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
+    let err = |message: String| Error::Data {
+        path: path.to_path_buf(),
+        message,
+    };
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_path(path)
+        .map_err(|e| csv_error(path, e))?;
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(|e| csv_error(path, e))?
+        .iter()
+        .map(|h| h.trim().to_string())
+        .collect();
+    let find = |name: &str, role: &str| -> Result<usize> {
+        let mut hits = header.iter().enumerate().filter(|(_, h)| *h == name);
+        match (hits.next(), hits.next()) {
+            (Some((k, _)), None) => Ok(k),
+            (Some(_), Some(_)) => Err(err(format!(
+                "column `{name}` ({role}) appears more than once in the header"
+            ))),
+            (None, _) => Err(err(format!(
+                "column `{name}` ({role}) not found; the header has: {}",
+                header.join(", ")
+            ))),
+        }
+    };
+
+    let time_col = find(&config.data.time_column, "time column")?;
+    let sensor_cols: Vec<usize> = config
+        .sensors
+        .iter()
+        .map(|s| find(&s.name, "sensor"))
+        .collect::<Result<_>>()?;
+    let input_cols: Vec<usize> = config
+        .inputs
+        .iter()
+        .map(|s| find(&s.name, "input"))
+        .collect::<Result<_>>()?;
+    let rule = config.data.use_when.as_ref();
+    let rule_cols: Vec<usize> = match rule {
+        Some(r) => r
+            .columns()
+            .map(|c| find(c, "sample rule"))
+            .collect::<Result<_>>()?,
+        None => Vec::new(),
+    };
+
+    let (n_x, n_u) = (sensor_cols.len(), input_cols.len());
+    let mut flight = Flight {
+        path: path.to_path_buf(),
+        time: Vec::new(),
+        x: Vec::new(),
+        u: Vec::new(),
+        used: Vec::new(),
+        n_x,
+        n_u,
+    };
+    let mut lines: Vec<u64> = Vec::new();
+    let mut record = ::csv::StringRecord::new();
+    loop {
+        match reader.read_record(&mut record) {
+            Ok(true) => {}
+            Ok(false) => break,
+            Err(e) => return Err(csv_error(path, e)),
+        }
+        let line = record.position().map_or(0, |p| p.line());
+        let cell = |col: usize| -> Result<f64> {
+            let text = record.get(col).unwrap_or("").trim();
+            if text.is_empty() {
+                return Ok(f64::NAN);
+            }
+            text.parse::<f64>().map_err(|_| {
+                err(format!(
+                    "line {line}, column `{}`: `{text}` is not a number",
+                    header[col]
+                ))
+            })
+        };
+        let t = cell(time_col)?;
+        if !t.is_finite() {
+            return Err(err(format!(
+                "line {line}, column `{}`: time is missing or not finite",
+                header[time_col]
+            )));
+        }
+        if let Some(&prev) = flight.time.last()
+            && t <= prev
+        {
+            return Err(err(format!(
+                "line {line}, column `{}`: time {t} does not increase (previous row: {prev})",
+                header[time_col]
+            )));
+        }
+        flight.time.push(t);
+        for &c in &sensor_cols {
+            flight.x.push(cell(c)?);
+        }
+        for &c in &input_cols {
+            flight.u.push(cell(c)?);
+        }
+        let used = match rule {
+            Some(r) => {
+                let mut all = true;
+                for (cond, &c) in r.conditions.iter().zip(&rule_cols) {
+                    all &= cond.holds(cell(c)?);
+                }
+                all
+            }
+            None => true,
+        };
+        flight.used.push(used);
+        lines.push(line);
+    }
+
+    if flight.rows() == 0 {
+        return Err(err("no data rows after the header".into()));
+    }
+    check_time_step(&flight.time, config.data.sample_time).map_err(err)?;
+    if flight.used_rows() == 0 {
+        let rule = rule.map_or("(all rows)".to_string(), |r| r.to_string());
+        return Err(err(format!(
+            "no row satisfies the sample rule `{rule}` ({} rows read)",
+            flight.rows()
+        )));
+    }
+    check_finite(&flight, &lines, config).map_err(err)?;
+    Ok(flight)
+}
+
+fn csv_error(path: &Path, e: ::csv::Error) -> Error {
+    match e.kind() {
+        ::csv::ErrorKind::Io(_) => match e.into_kind() {
+            ::csv::ErrorKind::Io(io) => Error::io(path, io),
+            _ => unreachable!("kind checked above"),
+        },
+        _ => Error::Data {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        },
+    }
+}
+
+/// The median time step must equal `sample_time` within 1 %.
+fn check_time_step(time: &[f64], sample_time: f64) -> std::result::Result<(), String> {
+    let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
+    if steps.is_empty() {
+        return Ok(());
+    }
+    steps.sort_by(f64::total_cmp);
+    let median = steps[steps.len() / 2];
+    if (median - sample_time).abs() > 0.01 * sample_time {
+        return Err(format!(
+            "the time column steps by {median} s (median) but data.sample_time is {sample_time} s"
+        ));
+    }
+    Ok(())
+}
+
+/// Sensor and input values of used rows must be finite; all offenders are counted.
+fn check_finite(
+    flight: &Flight,
+    lines: &[u64],
+    config: &Config,
+) -> std::result::Result<(), String> {
+    let names: Vec<&str> = config
+        .sensors
+        .iter()
+        .map(|s| s.name.as_str())
+        .chain(config.inputs.iter().map(|s| s.name.as_str()))
+        .collect();
+    let mut count = 0usize;
+    let mut listed = Vec::new();
+    for k in flight.used_indices() {
+        let values = flight.x_row(k).iter().chain(flight.u_row(k));
+        for (v, name) in values.zip(&names) {
+            if !v.is_finite() {
+                count += 1;
+                if listed.len() < LISTED {
+                    listed.push(format!("line {} column `{name}` ({v})", lines[k]));
+                }
+            }
+        }
+    }
+    if count == 0 {
+        return Ok(());
+    }
+    let more = if count > listed.len() { ", …" } else { "" };
+    Err(format!(
+        "{count} missing or non-finite value(s) in rows the sample rule uses: {}{more}",
+        listed.join(", ")
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    const CONFIG: &str = r#"
+[data]
+time_column = "t"
+sample_time = 0.1
+use_when = "speed > 10"
+
+[[sensors]]
+name = "a"
+
+[[sensors]]
+name = "b"
+
+[[inputs]]
+name = "c"
+"#;
+
+    fn config() -> Config {
+        Config::parse(CONFIG, Path::new("c.toml")).unwrap()
+    }
+
+    fn write(text: &str) -> tempfile::NamedTempFile {
+        let mut f = tempfile::Builder::new().suffix(".csv").tempfile().unwrap();
+        f.write_all(text.as_bytes()).unwrap();
+        f
+    }
+
+    fn read(text: &str) -> Result<Flight> {
+        let f = write(text);
+        read_csv(f.path(), &config())
+    }
+
+    fn error_of(text: &str) -> String {
+        read(text).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn reads_columns_in_any_order_and_applies_the_rule() {
+        let f =
+            read("extra,c,b,t,a,speed\n9,1,2,0.0,3,5\n9,4,5,0.1,6,20\n9,7,8,0.2,9,30\n").unwrap();
+        assert_eq!(f.time, vec![0.0, 0.1, 0.2]);
+        assert_eq!(f.x, vec![3.0, 2.0, 6.0, 5.0, 9.0, 8.0]);
+        assert_eq!(f.u, vec![1.0, 4.0, 7.0]);
+        assert_eq!(f.used, vec![false, true, true]);
+        assert_eq!(f.used_rows(), 2);
+    }
+
+    #[test]
+    fn missing_values_in_unused_rows_are_allowed() {
+        let f = read("t,a,b,c,speed\n0,,nan,1,0\n0.1,1,2,3,11\n").unwrap();
+        assert!(f.x[0].is_nan() && f.x[1].is_nan());
+    }
+
+    #[test]
+    fn missing_column_is_named() {
+        let msg = error_of("t,a,c,speed\n0,1,2,3\n");
+        assert!(msg.contains("column `b` (sensor) not found"), "{msg}");
+        assert!(msg.contains(".csv"), "{msg}");
+    }
+
+    #[test]
+    fn non_numeric_cell_is_located() {
+        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,x2,3,20\n");
+        assert!(
+            msg.contains("line 3, column `b`: `x2` is not a number"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn non_finite_values_in_used_rows_are_counted_and_located() {
+        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,inf,2,,20\n0.2,NaN,2,3,20\n");
+        assert!(msg.contains("3 missing or non-finite"), "{msg}");
+        assert!(msg.contains("line 3 column `a` (inf)"), "{msg}");
+        assert!(msg.contains("line 3 column `c` (NaN)"), "{msg}");
+        assert!(msg.contains("line 4 column `a` (NaN)"), "{msg}");
+    }
+
+    #[test]
+    fn time_must_increase() {
+        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,2,3,20\n0.1,1,2,3,20\n");
+        assert!(
+            msg.contains("line 4, column `t`: time 0.1 does not increase"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn time_step_must_match_the_config() {
+        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.2,1,2,3,20\n0.4,1,2,3,20\n");
+        assert!(
+            msg.contains("steps by 0.2 s") && msg.contains("0.1 s"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn a_flight_without_used_rows_is_an_error() {
+        let msg = error_of("t,a,b,c,speed\n0,1,2,3,0\n0.1,1,2,3,0\n");
+        assert!(
+            msg.contains("no row satisfies the sample rule `speed > 10`"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn ragged_rows_are_reported() {
+        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,2\n");
+        assert!(msg.contains("line: 3") && msg.contains("3 fields"), "{msg}");
+    }
+
+    #[test]
+    fn missing_file_names_the_path() {
+        let msg = read_csv(Path::new("/nonexistent/f.csv"), &config())
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("/nonexistent/f.csv"), "{msg}");
+    }
+}

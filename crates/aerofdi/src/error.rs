@@ -1,0 +1,42 @@
+//! The library's error type: every variant names the file, row, column or key at fault.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong in the std library, with enough context to fix the input.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A file could not be opened, read or written.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// The configuration file is not valid TOML or has a wrong or missing key.
+    #[error("{path}: {message}")]
+    Config { path: PathBuf, message: String },
+    /// A flight log is malformed; `message` names the row and column.
+    #[error("{path}: {message}")]
+    Data { path: PathBuf, message: String },
+    /// A model file is malformed, of another format or version, or inconsistent.
+    #[error("{path}: {message}")]
+    Model { path: PathBuf, message: String },
+    /// The data do not allow identification (too few samples, constant or collinear signals).
+    #[error("identification: {0}")]
+    Identify(String),
+    /// A figure could not be drawn.
+    #[error("figure {path}: {message}")]
+    Figure { path: PathBuf, message: String },
+}
+
+impl Error {
+    pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        Error::Io {
+            path: path.into(),
+            source,
+        }
+    }
+}
+
+/// Result with the library's [`Error`].
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,293 @@
+//! The model file: a self-describing JSON document with everything needed to apply a fitted model
+//! without its configuration (format `aerofdi-model`, version [`VERSION`]).
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{BayesConfig, SampleRule, StepwiseConfig};
+use crate::error::{Error, Result};
+
+/// Value of the `format` key.
+pub const FORMAT: &str = "aerofdi-model";
+/// Value of the `version` key this library writes and reads.
+pub const VERSION: u32 = 1;
+
+/// A fitted model, as stored in the model file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Model {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    /// The configuration's `name`.
+    pub name: String,
+    /// The tool and version that wrote the file.
+    pub created_by: String,
+    pub time_column: String,
+    /// Sample time of the flights, seconds.
+    pub sample_time: f64,
+    /// Which rows are used (§6); all rows when absent.
+    pub sample_rule: Option<SampleRule>,
+    /// Sensors x in model order, with their z-scoring statistics (eq 44) and A_M.
+    pub sensors: Vec<Signal>,
+    /// Inputs u in model order, with their z-scoring statistics.
+    pub inputs: Vec<Signal>,
+    /// W_x (n_x × n_x, eq 3): row i is the model of sensor i in normalised units; zero diagonal.
+    pub wx: Vec<Vec<f64>>,
+    /// W_u (n_x × n_u, eq 3).
+    pub wu: Vec<Vec<f64>>,
+    /// S_r (eq 24): sample covariance of the fault-free training residuals.
+    pub residual_covariance: Vec<Vec<f64>>,
+    /// W_t (eq 30–31).
+    pub transform: Vec<Vec<f64>>,
+    /// Generalized eigenvalues Λ of eq 31, in decreasing order.
+    pub eigenvalues: Vec<f64>,
+    /// How the model size of each sensor was chosen.
+    pub size_rule: SizeRule,
+    /// Regressor selection and RMSE of each sensor's model (Table 3–4, Fig. 2–3).
+    pub selection: Vec<SensorSelection>,
+    pub stepwise: StepwiseConfig,
+    pub bayes: BayesConfig,
+    pub detection: Detection,
+    /// Fault-free statistics that scale the Bayesian bank's inputs (§5.2.1).
+    pub calibration: Calibration,
+    pub training_files: Vec<FileRecord>,
+    pub validation_files: Vec<FileRecord>,
+}
+
+/// A sensor or input: name, unit and the z-scoring statistics of the training data.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Signal {
+    pub name: String,
+    pub unit: String,
+    pub mean: f64,
+    /// Sample standard deviation (n − 1).
+    pub std: f64,
+    /// A_M, for sensors that have one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_fault: Option<f64>,
+}
+
+/// The rule that chose each sensor's model size.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SizeRule {
+    /// The nested model (along the entering order) with the smallest validation RMSE (§7).
+    MinimumValidationRmse,
+    /// No validation flights: every regressor the stepwise selection kept.
+    Stepwise,
+}
+
+/// The regressors of one sensor's model and how well the nested models fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSelection {
+    pub sensor: String,
+    /// Every regressor the stepwise selection kept, in the order they entered.
+    pub stepwise_order: Vec<String>,
+    /// False when the stepwise selection hit `max_steps`.
+    pub stepwise_converged: bool,
+    /// The regressors of the model: the first `regressors.len()` of `stepwise_order`.
+    pub regressors: Vec<String>,
+    /// Training RMSE (eq 47, normalised) of the nested models with 0, 1, … regressors.
+    pub train_rmse_by_size: Vec<f64>,
+    /// Validation RMSE of the same nested models; empty without validation flights.
+    pub validation_rmse_by_size: Vec<f64>,
+    /// RMSE of the chosen model on the training flights.
+    pub train_rmse: f64,
+    /// RMSE of the chosen model on the validation flights.
+    pub validation_rmse: Option<f64>,
+}
+
+/// Detector settings and its threshold on ‖ρ‖², set from the training flights.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Detection {
+    pub false_alarm_rate: f64,
+    pub persistence_m: usize,
+    pub persistence_n: usize,
+    /// The (1 − false_alarm_rate) quantile of ‖ρ‖² over the fault-free training samples.
+    pub threshold: f64,
+}
+
+/// Mean fault-free distances min(e⁺, e⁻) per sensor, over the training samples (§5.2.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    pub mean_distance_maha_pr: Vec<f64>,
+    pub mean_distance_maha_tr: Vec<f64>,
+}
+
+/// A flight file used by the fit.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FileRecord {
+    pub path: PathBuf,
+    pub rows: usize,
+    pub used_rows: usize,
+}
+
+impl Model {
+    /// Number of sensors n_x.
+    pub fn n_x(&self) -> usize {
+        self.sensors.len()
+    }
+
+    /// Number of inputs n_u.
+    pub fn n_u(&self) -> usize {
+        self.inputs.len()
+    }
+
+    /// The model as pretty JSON (deterministic: same model, same bytes).
+    pub fn to_json(&self) -> Result<String> {
+        serde_json::to_string_pretty(self)
+            .map(|mut s| {
+                s.push('\n');
+                s
+            })
+            .map_err(|e| Error::Model {
+                path: PathBuf::from("<memory>"),
+                message: e.to_string(),
+            })
+    }
+
+    /// Writes the model file.
+    pub fn write(&self, path: &Path) -> Result<()> {
+        let json = self.to_json()?;
+        std::fs::write(path, json).map_err(|e| Error::io(path, e))
+    }
+
+    /// Reads and checks a model file.
+    pub fn read(path: &Path) -> Result<Model> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Model::from_json(&text, path)
+    }
+
+    /// Parses and checks model JSON; `path` is used in error messages.
+    pub fn from_json(text: &str, path: &Path) -> Result<Model> {
+        let err = |message: String| Error::Model {
+            path: path.to_path_buf(),
+            message,
+        };
+        let value: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| err(format!("not valid JSON: {e}")))?;
+        match value.get("format").and_then(|f| f.as_str()) {
+            Some(FORMAT) => {}
+            Some(other) => {
+                return Err(err(format!(
+                    "format is `{other}`, not `{FORMAT}`: not an aerofdi model file"
+                )));
+            }
+            None => {
+                return Err(err(format!(
+                    "no `format` key: not an aerofdi model file (expected format `{FORMAT}`)"
+                )));
+            }
+        }
+        match value.get("version").and_then(|v| v.as_u64()) {
+            Some(v) if v == u64::from(VERSION) => {}
+            Some(v) => {
+                return Err(err(format!(
+                    "model format version {v} is not supported: this aerofdi reads version {VERSION}"
+                )));
+            }
+            None => return Err(err("no numeric `version` key".into())),
+        }
+        let model: Model = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
+        model.check().map_err(err)?;
+        Ok(model)
+    }
+
+    /// Checks shapes and values that the JSON types alone cannot.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        let (n, m) = (self.n_x(), self.n_u());
+        if n < 2 {
+            return Err(format!("`sensors` has {n} entries; at least 2 are needed"));
+        }
+        for (key, signals) in [("sensors", &self.sensors), ("inputs", &self.inputs)] {
+            for s in signals.iter() {
+                if !(s.mean.is_finite() && s.std.is_finite() && s.std > 0.0) {
+                    return Err(format!(
+                        "`{key}` entry `{}`: mean and std must be finite and std > 0",
+                        s.name
+                    ));
+                }
+            }
+        }
+        check_matrix("wx", &self.wx, n, n)?;
+        check_matrix("wu", &self.wu, n, m)?;
+        check_matrix("residual_covariance", &self.residual_covariance, n, n)?;
+        check_matrix("transform", &self.transform, n, n)?;
+        for (i, row) in self.wx.iter().enumerate() {
+            if row[i] != 0.0 {
+                return Err(format!(
+                    "`wx` must have a zero diagonal; wx[{i}][{i}] = {}",
+                    row[i]
+                ));
+            }
+        }
+        let vectors = [
+            ("eigenvalues", self.eigenvalues.len()),
+            (
+                "calibration.mean_distance_maha_pr",
+                self.calibration.mean_distance_maha_pr.len(),
+            ),
+            (
+                "calibration.mean_distance_maha_tr",
+                self.calibration.mean_distance_maha_tr.len(),
+            ),
+            ("selection", self.selection.len()),
+        ];
+        for (key, len) in vectors {
+            if len != n {
+                return Err(format!(
+                    "`{key}` has {len} entries, expected {n} (one per sensor)"
+                ));
+            }
+        }
+        let positive = self
+            .calibration
+            .mean_distance_maha_pr
+            .iter()
+            .chain(&self.calibration.mean_distance_maha_tr)
+            .all(|d| d.is_finite() && *d > 0.0);
+        if !positive {
+            return Err("`calibration` distances must be finite and positive".into());
+        }
+        if !(self.detection.threshold.is_finite() && self.detection.threshold > 0.0) {
+            return Err("`detection.threshold` must be finite and positive".into());
+        }
+        Ok(())
+    }
+
+    /// Row-major copy of a matrix key, for the core's borrowed views.
+    pub fn flat(rows: &[Vec<f64>]) -> Vec<f64> {
+        rows.iter().flatten().copied().collect()
+    }
+}
+
+fn check_matrix(
+    key: &str,
+    rows: &[Vec<f64>],
+    n: usize,
+    m: usize,
+) -> std::result::Result<(), String> {
+    if rows.len() != n {
+        return Err(format!("`{key}` has {} rows, expected {n}", rows.len()));
+    }
+    for (i, row) in rows.iter().enumerate() {
+        if row.len() != m {
+            return Err(format!(
+                "`{key}` row {i} has {} entries, expected {m}",
+                row.len()
+            ));
+        }
+        if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+            return Err(format!("`{key}`[{i}][{j}] is not finite"));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,160 @@
+//! SVG figures of a fitted model: RMSE against the number of regressors (Fig. 2) and the RMSE of
+//! each sensor's model (Fig. 3).
+
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+
+const TRAIN: RGBColor = RGBColor(31, 119, 180);
+const VALIDATION: RGBColor = RGBColor(214, 39, 40);
+
+/// Writes both fit figures next to `model_path` and returns their paths.
+pub fn write_fit_figures(model: &Model, model_path: &Path) -> Result<Vec<PathBuf>> {
+    let stem = model_path
+        .file_stem()
+        .map_or("model".into(), |s| s.to_string_lossy().into_owned());
+    let dir = model_path.parent().unwrap_or(Path::new("."));
+    let fig2 = dir.join(format!("{stem}.rmse-vs-regressors.svg"));
+    let fig3 = dir.join(format!("{stem}.rmse-per-sensor.svg"));
+    rmse_vs_regressors(model, &fig2)?;
+    rmse_per_sensor(model, &fig3)?;
+    Ok(vec![fig2, fig3])
+}
+
+fn figure_error(path: &Path) -> impl Fn(String) -> Error + '_ {
+    move |message| Error::Figure {
+        path: path.to_path_buf(),
+        message,
+    }
+}
+
+/// Fig. 2: one panel per sensor, training and validation RMSE of the nested models along the
+/// entering order, with the chosen size marked.
+pub fn rmse_vs_regressors(model: &Model, path: &Path) -> Result<()> {
+    let n = model.selection.len();
+    let cols = 4.min(n.max(1));
+    let rows = n.div_ceil(cols);
+    let size = (300 * cols as u32, 230 * rows as u32 + 40);
+    let err = figure_error(path);
+    let root = SVGBackend::new(path, size).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let (title, body) = root.split_vertically(40);
+    title
+        .titled(
+            "RMSE of the nested models vs number of regressors (blue: training, red: validation)",
+            ("sans-serif", 18),
+        )
+        .map_err(|e| err(e.to_string()))?;
+    let panels = body.split_evenly((rows, cols));
+    for (s, area) in model.selection.iter().zip(panels.iter()) {
+        let k_max = s.train_rmse_by_size.len().saturating_sub(1).max(1);
+        let y_max = s
+            .train_rmse_by_size
+            .iter()
+            .chain(&s.validation_rmse_by_size)
+            .fold(0.0f64, |m, &v| m.max(v))
+            .max(1e-6)
+            * 1.05;
+        let mut chart = ChartBuilder::on(area)
+            .caption(&s.sensor, ("sans-serif", 15))
+            .margin(8)
+            .x_label_area_size(30)
+            .y_label_area_size(45)
+            .build_cartesian_2d(0f64..k_max as f64, 0f64..y_max)
+            .map_err(|e| err(e.to_string()))?;
+        chart
+            .configure_mesh()
+            .x_desc("regressors")
+            .y_desc("RMSE")
+            .x_labels(k_max.min(10) + 1)
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .draw()
+            .map_err(|e| err(e.to_string()))?;
+        for (values, color) in [
+            (&s.train_rmse_by_size, TRAIN),
+            (&s.validation_rmse_by_size, VALIDATION),
+        ] {
+            let points: Vec<(f64, f64)> = values
+                .iter()
+                .enumerate()
+                .map(|(k, &v)| (k as f64, v))
+                .collect();
+            chart
+                .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+                .map_err(|e| err(e.to_string()))?;
+            chart
+                .draw_series(points.iter().map(|&p| Circle::new(p, 2, color.filled())))
+                .map_err(|e| err(e.to_string()))?;
+        }
+        let chosen = s.regressors.len() as f64;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(chosen, 0.0), (chosen, y_max)],
+                BLACK.mix(0.4).stroke_width(1),
+            )))
+            .map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+/// Fig. 3: training and validation RMSE of each sensor's chosen model, as grouped bars.
+pub fn rmse_per_sensor(model: &Model, path: &Path) -> Result<()> {
+    let n = model.selection.len();
+    let err = figure_error(path);
+    let width = (115 * n as u32 + 140).max(500);
+    let root = SVGBackend::new(path, (width, 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let y_max = model
+        .selection
+        .iter()
+        .flat_map(|s| [Some(s.train_rmse), s.validation_rmse])
+        .flatten()
+        .fold(0.0f64, f64::max)
+        .max(1e-6)
+        * 1.1;
+    let names: Vec<String> = model.selection.iter().map(|s| s.sensor.clone()).collect();
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "RMSE of each sensor's model (blue: training, red: validation; normalised units)",
+            ("sans-serif", 16),
+        )
+        .margin(10)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..y_max)
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .x_labels(n)
+        .x_label_formatter(&|x| {
+            let k = x.round();
+            if (x - k).abs() < 1e-6 && k >= 0.0 {
+                names.get(k as usize).cloned().unwrap_or_default()
+            } else {
+                String::new()
+            }
+        })
+        .x_label_style(("sans-serif", 11))
+        .y_desc("RMSE")
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for (k, s) in model.selection.iter().enumerate() {
+        let x = k as f64;
+        let mut bars = vec![Rectangle::new(
+            [(x - 0.38, 0.0), (x - 0.02, s.train_rmse)],
+            TRAIN.filled(),
+        )];
+        if let Some(v) = s.validation_rmse {
+            bars.push(Rectangle::new(
+                [(x + 0.02, 0.0), (x + 0.38, v)],
+                VALIDATION.filled(),
+            ));
+        }
+        chart.draw_series(bars).map_err(|e| err(e.to_string()))?;
+    }
+    root.present().map_err(|e| err(e.to_string()))
+}

@@ -1,0 +1,72 @@
+//! What a person reads: text tables of a fitted model (the paper's Tables 3–4 and the numbers of
+//! Fig. 3) and SVG figures.
+
+pub mod figures;
+
+use std::fmt::Write;
+
+use crate::model::{Model, SizeRule};
+
+/// The fit summary as plain text: selected regressors per sensor in entering order (Table 3),
+/// their count (Table 4) and train/validation RMSE per sensor (Fig. 3).
+pub fn fit_tables(model: &Model) -> String {
+    let mut out = String::new();
+    let rule = match model.size_rule {
+        SizeRule::MinimumValidationRmse => {
+            "model size: the nested model with the minimum validation RMSE (§7, Fig. 2)"
+        }
+        SizeRule::Stepwise => {
+            "model size: no validation flights given, so every regressor the stepwise selection \
+             kept is used (no overfitting check)"
+        }
+    };
+    let width = model
+        .sensors
+        .iter()
+        .map(|s| s.name.len())
+        .max()
+        .unwrap_or(6)
+        .max(6);
+    let _ = writeln!(out, "{rule}\n");
+    let _ = writeln!(out, "Selected regressors, in entering order (Table 3)");
+    for s in &model.selection {
+        let list = if s.regressors.is_empty() {
+            "(none)".to_string()
+        } else {
+            s.regressors.join(" ")
+        };
+        let _ = writeln!(out, "  {:<width$}  {list}", s.sensor);
+    }
+    let _ = writeln!(
+        out,
+        "\nRegressors and RMSE per sensor (Table 4, Fig. 3; RMSE in normalised units)"
+    );
+    let _ = writeln!(
+        out,
+        "  {:<width$}  {:>8}  {:>9}  {:>10}  {:>14}",
+        "sensor", "selected", "stepwise", "train RMSE", "validation RMSE"
+    );
+    for s in &model.selection {
+        let validation = s
+            .validation_rmse
+            .map_or("-".to_string(), |v| format!("{v:.4}"));
+        let converged = if s.stepwise_converged { "" } else { "*" };
+        let _ = writeln!(
+            out,
+            "  {:<width$}  {:>8}  {:>8}{converged:1}  {:>10.4}  {:>14}",
+            s.sensor,
+            s.regressors.len(),
+            s.stepwise_order.len(),
+            s.train_rmse,
+            validation
+        );
+    }
+    if model.selection.iter().any(|s| !s.stepwise_converged) {
+        let _ = writeln!(
+            out,
+            "  * stepwise selection stopped at max_steps = {} before it settled",
+            model.stepwise.max_steps
+        );
+    }
+    out
+}
