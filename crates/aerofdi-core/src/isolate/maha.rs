@@ -1,0 +1,54 @@
+//! Distance-based isolation: Mahalanobis distance on primary residuals (§3.1, eq 13–16) and
+//! Euclidean distance on transformed residuals (§4.1, eq 32–34).
+
+use super::best_projection;
+use crate::linalg::dot;
+use crate::{Frame, Model};
+
+/// Maha-Pr. With `r̄ = r/‖r‖`, precomputed `S_r⁻¹ w̄_j` and `q_j = w̄_jᵀ S_r⁻¹ w̄_j`, the columns
+/// `g_j = r̄ ∓ w̄_j` of `G` (eq 13) have
+/// `g_jᵀ S_r⁻¹ g_j = r̄ᵀ S_r⁻¹ r̄ ∓ 2 w̄_jᵀ S_r⁻¹ r̄ + q_j` (eq 14), whose smaller sign is
+/// `r̄ᵀ S_r⁻¹ r̄ − 2 |w̄_jᵀ S_r⁻¹ r̄| + q_j`. `r̄ᵀ S_r⁻¹ r̄ = ‖L⁻¹ r‖² / ‖r‖²` comes with the
+/// frame, so the whole sample costs O(n²) instead of the O(n³) of Table 1.
+pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) -> Option<usize> {
+    let r_norm2 = frame.r_norm2;
+    if !(r_norm2 > 0.0 && r_norm2.is_finite()) {
+        return None;
+    }
+    let inv_norm = 1.0 / libm::sqrt(r_norm2);
+    let quad = frame.r_maha2 / r_norm2;
+    let r = frame.residual();
+    let mut best: Option<(usize, f64)> = None;
+    let rows = model.sinv_wbar.chunks_exact(model.n);
+    for (j, ((e, sinv_w), q)) in errors
+        .iter_mut()
+        .zip(rows)
+        .zip(model.wbar_sinv_wbar)
+        .enumerate()
+    {
+        let cross = dot(sinv_w, r) * inv_norm;
+        let e2 = quad + q - 2.0 * cross.abs();
+        *e = libm::sqrt(e2.max(0.0));
+        if best.is_none_or(|(_, b)| e2 < b) {
+            best = Some((j, e2));
+        }
+    }
+    best.map(|(j, _)| j)
+}
+
+/// Maha-Tr. `‖ρ̄ ∓ w̄_ρj‖² = 2 ∓ 2 t_j/‖ρ‖` with `t_j = w̄_ρjᵀ ρ` (eq 32–33); the smaller sign is
+/// `2 − 2|t_j|/‖ρ‖`, and `i_F = argmax_j |t_j|` (eq 34 with 16).
+pub(super) fn transformed(
+    model: &Model<'_>,
+    frame: &Frame<'_>,
+    errors: &mut [f64],
+) -> Option<usize> {
+    let rho_norm2 = frame.rho_norm2;
+    if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
+        return None;
+    }
+    let inv_norm = 1.0 / libm::sqrt(rho_norm2);
+    best_projection(model.wrho_bar, frame.transformed(), errors, |t| {
+        libm::sqrt((2.0 - 2.0 * t.abs() * inv_norm).max(0.0))
+    })
+}

@@ -1,0 +1,128 @@
+//! Per-sample fault isolation and amplitude estimation by the four methods of §3–4.
+//!
+//! [`Model::isolate`] fills one error per sensor — the input of the Bayesian bank before its
+//! scaling — and returns the isolated sensor `i_F` with its amplitude estimate `Â`:
+//!
+//! | method | error `e_i` | `i_F` | `Â` (normalised) |
+//! |---|---|---|---|
+//! | Maha-Pr | `min(e_i⁺, e_i⁻)`, eq 13–14 | eq 15–16 | `r_{i_F}`, eq 19 |
+//! | Maha-Tr | `min(e_ρi⁺, e_ρi⁻)`, eq 32–33 | eq 34, 16 | `r_{i_F}`, eq 35 |
+//! | RBE-Pr | `‖r − w_i f̂_i‖`, eq 20–21 | eq 22 | `f̂_{i_F}`, eq 21 (eq 23 read as in the method notes) |
+//! | RBE-Tr | `‖ρ − w_ρi f̂_i‖`, eq 36–37 | eq 38 | `f̂_{i_F}`, eq 39 |
+//!
+//! `Â` is also returned de-normalised, `σ_{i_F} Â` (eq 45). Every method is O(n²) per sample.
+//!
+//! **Ties** go to the lowest sensor index; for the distance methods a sensor's two signed
+//! distances are first reduced to their minimum (the same minimum feeds the bank), so eq 15–16
+//! is applied as `i_F = argmin_i min(e_i⁺, e_i⁻)`.
+//!
+//! **Zero residual.** If `‖r‖² = 0` (exactly, or by underflow), no direction is defined: every
+//! method returns `None` and fills `errors` with NaN. The transformed methods do the same for
+//! `‖ρ‖² = 0`, and all methods do so for a frame that is not [`Validity::Finite`].
+//!
+//! **Maha-Tr and RBE-Tr isolate the same sensor.** With `t_j = w̄_ρjᵀ ρ`,
+//! `‖ρ̄ ∓ w̄_ρj‖² = 2 ∓ 2 t_j/‖ρ‖` (eq 33), whose smaller sign is `2 − 2|t_j|/‖ρ‖`, and
+//! `‖ρ − w_ρj f̂_j‖² = ‖ρ‖² − t_j²` (eq 36–37). Both are strictly decreasing in `|t_j|`, i.e. in
+//! `|cos(ρ, w_ρj)|`, so both minimisers are `argmax_j |t_j|`. The implementation selects both on
+//! the very same computed `|t_j|` with the same tie rule, so the equality also holds in floating
+//! point. (RBE-Pr likewise selects on `|w̄_iᵀ r|`; Maha-Pr on the squared distance.)
+
+mod maha;
+mod rbe;
+
+use crate::error::check_len;
+use crate::linalg::dot;
+use crate::{Error, Frame, Method, Model, Validity};
+
+/// The outcome of isolating one sample with one method.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Isolation {
+    /// The isolated sensor `i_F` (0-based).
+    pub sensor: usize,
+    /// The amplitude estimate in the sensor's unit, `σ_{i_F} Â` (eq 45).
+    pub amplitude: f64,
+    /// The amplitude estimate `Â` in normalised units.
+    pub amplitude_normalised: f64,
+}
+
+/// `argmax_j |p_j|` over `p_j = rows_jᵀ v` (strictly greater wins, so the lowest index on ties),
+/// calling `error(p_j)` to fill `errors[j]` on the way.
+fn best_projection(
+    rows: &[f64],
+    v: &[f64],
+    errors: &mut [f64],
+    error: impl Fn(f64) -> f64,
+) -> Option<usize> {
+    let mut best: Option<(usize, f64)> = None;
+    for (j, (e, row)) in errors
+        .iter_mut()
+        .zip(rows.chunks_exact(v.len()))
+        .enumerate()
+    {
+        let p = dot(row, v);
+        *e = error(p);
+        let key = p.abs();
+        if best.is_none_or(|(_, b)| key > b) {
+            best = Some((j, key));
+        }
+    }
+    best.map(|(j, _)| j)
+}
+
+impl Model<'_> {
+    /// Isolates the sample loaded in `frame` with `method`, filling `errors` (n) with one error
+    /// per sensor (see the module docs). Returns `None` when no direction is defined.
+    pub fn isolate(
+        &self,
+        method: Method,
+        frame: &Frame<'_>,
+        errors: &mut [f64],
+    ) -> Result<Option<Isolation>, Error> {
+        self.check_frame(frame)?;
+        check_len("errors", errors, self.n)?;
+        let sensor = match (frame.validity, method) {
+            (Validity::NonFinite, _) => None,
+            (Validity::Finite, Method::MahaPr) => maha::primary(self, frame, errors),
+            (Validity::Finite, Method::MahaTr) => maha::transformed(self, frame, errors),
+            (Validity::Finite, Method::RbePr) => rbe::primary(self, frame, errors),
+            (Validity::Finite, Method::RbeTr) => rbe::transformed(self, frame, errors),
+        };
+        let isolation = sensor.and_then(|i| self.isolation(method, frame, i));
+        if isolation.is_none() {
+            errors.fill(f64::NAN);
+        }
+        Ok(isolation)
+    }
+
+    /// The amplitude estimate that `method` gives for `sensor` on the sample in `frame`
+    /// (as if `sensor` had been isolated): `r_i` for the distance methods, `f̂_i` (eq 21 / 37)
+    /// for the reconstruction methods. `None` for an unusable frame or an out-of-range sensor.
+    pub fn amplitude(&self, method: Method, frame: &Frame<'_>, sensor: usize) -> Option<Isolation> {
+        if frame.n != self.n || frame.validity != Validity::Finite {
+            return None;
+        }
+        self.isolation(method, frame, sensor)
+    }
+
+    fn isolation(&self, method: Method, frame: &Frame<'_>, sensor: usize) -> Option<Isolation> {
+        let n = self.n;
+        let row = sensor.checked_mul(n)?..sensor.checked_add(1)?.checked_mul(n)?;
+        let a = match method {
+            // Eq 19 / 35: W_ii = 1, so the i-th primary residual estimates the fault.
+            Method::MahaPr | Method::MahaTr => *frame.residual().get(sensor)?,
+            // Eq 21: f̂_i = w_iᵀ r / w_iᵀ w_i = w̄_iᵀ r / ‖w_i‖.
+            Method::RbePr => {
+                dot(self.wbar.get(row)?, frame.residual()) / self.w_norm.get(sensor)?
+            }
+            // Eq 37: f̂_i = w_ρiᵀ ρ / w_ρiᵀ w_ρi = w̄_ρiᵀ ρ / ‖w_ρi‖.
+            Method::RbeTr => {
+                dot(self.wrho_bar.get(row)?, frame.transformed()) / self.wrho_norm.get(sensor)?
+            }
+        };
+        Some(Isolation {
+            sensor,
+            amplitude: a * self.std_x.get(sensor)?,
+            amplitude_normalised: a,
+        })
+    }
+}
