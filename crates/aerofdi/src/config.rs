@@ -92,7 +92,8 @@ impl Default for StepwiseConfig {
     }
 }
 
-/// `[bayes]`: the bank of discrete Bayesian filters (§5).
+/// `[bayes]`: the bank of discrete Bayesian filters (§5). The reconstruction methods always use
+/// α = ln 2 (§5.2.2), and beliefs are kept in [ε, 1 − ε] with the core's `BELIEF_FLOOR`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BayesConfig {
@@ -100,11 +101,6 @@ pub struct BayesConfig {
     pub threshold: f64,
     /// α of eq 41 for the distance methods (errors scaled by their mean fault-free value).
     pub alpha_distance: f64,
-    /// α of eq 41 for the reconstruction methods (errors scaled by the second smallest); the
-    /// paper's ln 2 (§5.2.2).
-    pub alpha_reconstruction: f64,
-    /// Beliefs are kept in [floor, 1 − floor] so that a filter can recover.
-    pub belief_floor: f64,
 }
 
 impl Default for BayesConfig {
@@ -112,8 +108,6 @@ impl Default for BayesConfig {
         BayesConfig {
             threshold: 0.7,
             alpha_distance: std::f64::consts::LN_2,
-            alpha_reconstruction: std::f64::consts::LN_2,
-            belief_floor: 1e-6,
         }
     }
 }
@@ -219,18 +213,10 @@ impl Config {
                 b.threshold
             ));
         }
-        for (key, a) in [
-            ("alpha_distance", b.alpha_distance),
-            ("alpha_reconstruction", b.alpha_reconstruction),
-        ] {
-            if !(a.is_finite() && a > 0.0) {
-                return Err(format!("bayes.{key} must be positive, got {a}"));
-            }
-        }
-        if !(b.belief_floor > 0.0 && b.belief_floor < 0.5) {
+        if !(b.alpha_distance.is_finite() && b.alpha_distance > 0.0) {
             return Err(format!(
-                "bayes.belief_floor must be in (0, 0.5), got {}",
-                b.belief_floor
+                "bayes.alpha_distance must be positive, got {}",
+                b.alpha_distance
             ));
         }
         let det = &self.detection;

@@ -12,6 +12,7 @@ pub mod data;
 pub mod error;
 pub mod identify;
 pub mod model;
+pub mod online;
 pub mod report;
 
 pub use config::Config;

@@ -1,77 +1,79 @@
-//! Fault-free calibration measured on the training flights: the mean distances that scale the
-//! Bayesian bank's inputs for the distance methods (§5.2.1) and the detector threshold on ‖ρ‖².
+//! Fault-free calibration measured on the training flights with the core's own per-sample code:
+//! the mean distances that scale the Bayesian bank's inputs for the distance methods (§5.2.1)
+//! and the detector threshold on ‖ρ‖² for the configured false-alarm rate.
 
-use nalgebra::{DMatrix, DVector};
+use aerofdi_core::{Frame, Method};
 
 use crate::data::Flight;
 use crate::error::{Error, Result};
 use crate::model::Model;
+use crate::online::ModelBuffers;
 
 /// Fills `model.calibration` and `model.detection.threshold` from the training flights.
 pub fn calibrate(model: &mut Model, train: &[Flight]) -> Result<()> {
-    let n = model.n_x();
-    let m = model.n_u();
-    let mat =
-        |rows: &[Vec<f64>], c: usize| DMatrix::from_row_slice(rows.len(), c, &Model::flat(rows));
-    let w = DMatrix::<f64>::identity(n, n) - mat(&model.wx, n);
-    let wu = mat(&model.wu, m);
-    let w_t = mat(&model.transform, n);
-    let s_inv = mat(&model.residual_covariance, n)
-        .try_inverse()
-        .ok_or_else(|| Error::Identify("S_r is not invertible".into()))?;
-    let w_rho = &w_t * &w;
-    let unit = |v: DVector<f64>| {
-        let norm = v.norm();
-        v / norm
-    };
-    let w_bar: Vec<DVector<f64>> = (0..n).map(|j| unit(w.column(j).into_owned())).collect();
-    let w_rho_bar: Vec<DVector<f64>> = (0..n).map(|j| unit(w_rho.column(j).into_owned())).collect();
-
+    let (n, m) = (model.n_x(), model.n_u());
+    let buffers = ModelBuffers::new(model);
+    let mut storage = buffers.model_storage();
+    let core = buffers.prepare(&mut storage)?;
+    let mut frame_buf = vec![0.0; Frame::len(n, m)];
+    let mut frame = Frame::new(n, m, &mut frame_buf).map_err(crate::online::core_error)?;
+    let mut errors = vec![0.0; n];
     let mut sum_pr = vec![0.0; n];
     let mut sum_tr = vec![0.0; n];
     let mut count = 0usize;
-    let mut rho_sq = Vec::new();
-    let mut z = DVector::<f64>::zeros(n + m);
+    let mut statistics = Vec::new();
     for f in train {
         for k in f.used_indices() {
-            for (j, v) in f.x_row(k).iter().chain(f.u_row(k)).enumerate() {
-                let s = if j < n {
-                    &model.sensors[j]
-                } else {
-                    &model.inputs[j - n]
-                };
-                z[j] = (v - s.mean) / s.std;
-            }
-            let r = &w * z.rows(0, n) - &wu * z.rows(n, m);
-            let rho = &w_t * &r;
-            rho_sq.push(rho.norm_squared());
-            let (r_norm, rho_norm) = (r.norm(), rho.norm());
-            if r_norm == 0.0 || rho_norm == 0.0 {
+            core.load(&mut frame, f.x_row(k), f.u_row(k))
+                .map_err(crate::online::core_error)?;
+            statistics.push(frame.statistic());
+            let pr = core.isolate(Method::MahaPr, &frame, &mut errors);
+            if !matches!(pr, Ok(Some(_))) {
                 continue;
             }
-            let (r_bar, rho_bar) = (&r / r_norm, &rho / rho_norm);
-            count += 1;
-            for j in 0..n {
-                let maha = |g: DVector<f64>| g.dot(&(&s_inv * &g)).max(0.0).sqrt();
-                let pr = maha(&r_bar - &w_bar[j]).min(maha(&r_bar + &w_bar[j]));
-                let tr = (&rho_bar - &w_rho_bar[j])
-                    .norm()
-                    .min((&rho_bar + &w_rho_bar[j]).norm());
-                sum_pr[j] += pr;
-                sum_tr[j] += tr;
+            sum_pr.iter_mut().zip(&errors).for_each(|(s, e)| *s += e);
+            let tr = core.isolate(Method::MahaTr, &frame, &mut errors);
+            if !matches!(tr, Ok(Some(_))) {
+                sum_pr.iter_mut().zip(&errors).for_each(|(s, e)| *s -= e);
+                continue;
             }
+            sum_tr.iter_mut().zip(&errors).for_each(|(s, e)| *s += e);
+            count += 1;
         }
     }
     if count == 0 {
         return Err(Error::Identify(
-            "every training residual is exactly zero".into(),
+            "no training sample has a usable residual to calibrate the distance methods".into(),
         ));
     }
-    model.calibration.mean_distance_maha_pr = sum_pr.iter().map(|s| s / count as f64).collect();
-    model.calibration.mean_distance_maha_tr = sum_tr.iter().map(|s| s / count as f64).collect();
-    rho_sq.sort_by(f64::total_cmp);
-    let q = 1.0 - model.detection.false_alarm_rate;
-    let index = ((q * rho_sq.len() as f64).ceil() as usize).clamp(1, rho_sq.len()) - 1;
-    model.detection.threshold = rho_sq[index];
+    let mean = |sums: Vec<f64>| sums.into_iter().map(|s| s / count as f64).collect();
+    model.calibration.mean_distance_maha_pr = mean(sum_pr);
+    model.calibration.mean_distance_maha_tr = mean(sum_tr);
+    model.detection.threshold = upper_quantile(statistics, model.detection.false_alarm_rate);
     Ok(())
+}
+
+/// The smallest value that at most a share `rate` of `values` exceed.
+fn upper_quantile(mut values: Vec<f64>, rate: f64) -> f64 {
+    values.retain(|v| v.is_finite());
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    values.sort_by(f64::total_cmp);
+    let index = ((1.0 - rate) * values.len() as f64).ceil() as usize;
+    values[index.clamp(1, values.len()) - 1]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::upper_quantile;
+
+    #[test]
+    fn the_threshold_is_exceeded_by_at_most_the_rate() {
+        let values: Vec<f64> = (1..=1000).map(f64::from).collect();
+        let t = upper_quantile(values.clone(), 0.01);
+        assert_eq!(t, 990.0);
+        assert_eq!(values.iter().filter(|&&v| v > t).count(), 10);
+        assert_eq!(upper_quantile(vec![3.0], 0.5), 3.0);
+    }
 }
