@@ -16,10 +16,16 @@ struct Cli {
 enum Command {
     /// Identify sensor models from fault-free flights and write a model file (paper §7).
     Fit(cmd::fit::Args),
+    /// Run the online scheme over a flight log or standard input, one JSON line per sample.
+    Monitor(cmd::monitor::Args),
+    /// Write a faulty copy of a CSV flight log.
+    Inject(cmd::inject::Args),
 }
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
         Command::Fit(args) => cmd::fit::run(args),
+        Command::Monitor(args) => cmd::monitor::run(args),
+        Command::Inject(args) => cmd::inject::run(args),
     }
 }

@@ -11,9 +11,11 @@ pub mod config;
 pub mod data;
 pub mod error;
 pub mod identify;
+pub mod inject;
 pub mod model;
 pub mod online;
 pub mod report;
+pub mod stream;
 
 pub use config::Config;
 pub use data::Flight;

@@ -1,0 +1,116 @@
+//! `aerofdi inject`: a faulty copy of a CSV flight log (eq 8–9 and further shapes).
+
+use std::io::{BufReader, BufWriter};
+use std::path::PathBuf;
+
+use aerofdi::inject::{Fault, Shape, inject_csv};
+use anyhow::{Context, bail};
+
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ShapeName {
+    /// x + A from the onset on (eq 9).
+    Step,
+    /// Drift: a linear ramp from 0 to A over --ramp-s, then held.
+    Ramp,
+    /// The value freezes at the last value before the onset (no amplitude).
+    Stuck,
+    /// Extra zero-mean Gaussian noise of standard deviation A (seeded by --seed).
+    Noise,
+    /// A step of A during the first --duty share of every --period-s.
+    Intermittent,
+}
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// CSV flight log to copy.
+    #[arg(long)]
+    pub input: PathBuf,
+    /// Where to write the faulty copy.
+    #[arg(long)]
+    pub output: PathBuf,
+    /// Column of the faulty sensor.
+    #[arg(long)]
+    pub sensor: String,
+    /// Fault amplitude in the sensor's unit (noise: its standard deviation).
+    #[arg(long, allow_hyphen_values = true)]
+    pub amplitude: Option<f64>,
+    /// Onset time, seconds of the time column.
+    #[arg(long, allow_hyphen_values = true)]
+    pub at: f64,
+    /// End of the fault (exclusive); default: the end of the flight.
+    #[arg(long)]
+    pub until: Option<f64>,
+    #[arg(long, value_enum, default_value = "step")]
+    pub shape: ShapeName,
+    /// Ramp duration, seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub ramp_s: f64,
+    /// Intermittent period, seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub period_s: f64,
+    /// Intermittent duty cycle, share of the period with the fault on.
+    #[arg(long, default_value_t = 0.5)]
+    pub duty: f64,
+    /// Seed of the noise shape.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Name of the time column.
+    #[arg(long, default_value = "time_s")]
+    pub time_column: String,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let amplitude = || {
+        args.amplitude
+            .context("--amplitude is required for this shape")
+    };
+    let shape = match args.shape {
+        ShapeName::Step => Shape::Step {
+            amplitude: amplitude()?,
+        },
+        ShapeName::Ramp => Shape::Ramp {
+            amplitude: amplitude()?,
+            ramp_s: args.ramp_s,
+        },
+        ShapeName::Stuck => {
+            if args.amplitude.is_some() {
+                bail!("--amplitude does not apply to a stuck sensor (it holds its last value)");
+            }
+            Shape::Stuck
+        }
+        ShapeName::Noise => Shape::Noise {
+            std: amplitude()?,
+            seed: args.seed,
+        },
+        ShapeName::Intermittent => Shape::Intermittent {
+            amplitude: amplitude()?,
+            period_s: args.period_s,
+            duty: args.duty,
+        },
+    };
+    let fault = Fault {
+        sensor: args.sensor.clone(),
+        at: args.at,
+        until: args.until,
+        shape,
+    };
+    let input = std::fs::File::open(&args.input)
+        .with_context(|| format!("opening {}", args.input.display()))?;
+    let output = std::fs::File::create(&args.output)
+        .with_context(|| format!("creating {}", args.output.display()))?;
+    let injected = inject_csv(
+        BufReader::new(input),
+        BufWriter::new(output),
+        &args.input,
+        &args.time_column,
+        &fault,
+    )?;
+    eprintln!(
+        "{}: {} rows of `{}` faulty from t = {} s",
+        args.output.display(),
+        injected.faulty_rows,
+        args.sensor,
+        injected.first_time
+    );
+    Ok(())
+}

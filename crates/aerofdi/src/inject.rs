@@ -1,0 +1,335 @@
+//! Fault injection into a CSV flight log: an additive fault f_i(t) on one sensor column (eq 8),
+//! of the paper's step shape (eq 9) or of the shapes real sensors show beyond it.
+//!
+//! Only the faulty cells change; every other cell, the header and the column order are copied
+//! as read. Missing (empty) cells stay missing.
+
+use std::io::{Read, Write};
+use std::path::Path;
+
+use rand::SeedableRng;
+use rand_distr::{Distribution, Normal};
+use rand_pcg::Pcg64;
+
+use crate::error::{Error, Result};
+
+/// The fault's shape in time, from the onset T on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Shape {
+    /// x + A for t ≥ T (eq 9).
+    Step { amplitude: f64 },
+    /// Drift: x + A·min(1, (t − T)/ramp_s), a linear ramp to A that then holds.
+    Ramp { amplitude: f64, ramp_s: f64 },
+    /// Stuck sensor: from T on, every value equals the last value before T.
+    Stuck,
+    /// Extra noise: x + n, n zero-mean Gaussian with standard deviation `std`, seeded.
+    Noise { std: f64, seed: u64 },
+    /// Intermittent step: x + A during the first `duty` share of every `period_s` from T on.
+    Intermittent {
+        amplitude: f64,
+        period_s: f64,
+        duty: f64,
+    },
+}
+
+/// Where and when a fault is injected.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fault {
+    /// The faulty sensor's column.
+    pub sensor: String,
+    /// Onset T, in the time column's seconds.
+    pub at: f64,
+    /// End of the fault (exclusive); none: to the end of the flight.
+    pub until: Option<f64>,
+    pub shape: Shape,
+}
+
+impl Fault {
+    /// Checks the shape's parameters.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let finite_positive = |v: f64| v.is_finite() && v > 0.0;
+        if !self.at.is_finite() {
+            return Err(format!("onset time {} is not finite", self.at));
+        }
+        if let Some(until) = self.until
+            && until.partial_cmp(&self.at) != Some(std::cmp::Ordering::Greater)
+        {
+            return Err(format!(
+                "the fault must end after it starts ({until} <= {})",
+                self.at
+            ));
+        }
+        match self.shape {
+            Shape::Step { amplitude } | Shape::Ramp { amplitude, .. } if !amplitude.is_finite() => {
+                Err(format!("amplitude {amplitude} is not finite"))
+            }
+            Shape::Ramp { ramp_s, .. } if !finite_positive(ramp_s) => {
+                Err(format!("ramp duration {ramp_s} s must be positive"))
+            }
+            Shape::Noise { std, .. } if !finite_positive(std) => {
+                Err(format!("noise standard deviation {std} must be positive"))
+            }
+            Shape::Intermittent {
+                amplitude,
+                period_s,
+                duty,
+            } if !(amplitude.is_finite()
+                && finite_positive(period_s)
+                && duty > 0.0
+                && duty < 1.0) =>
+            {
+                Err(format!(
+                    "intermittent fault needs a finite amplitude, a positive period and 0 < duty < 1 \
+                     (got {amplitude}, {period_s} s, {duty})"
+                ))
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
+/// What an injection changed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Injected {
+    /// Rows whose value changed or were held (missing cells are not counted).
+    pub faulty_rows: usize,
+    /// Time of the first faulty row.
+    pub first_time: f64,
+}
+
+/// Copies the CSV flight `input` to `output` with `fault` injected, reading time from
+/// `time_column`. `name` is used in error messages.
+pub fn inject_csv(
+    input: impl Read,
+    output: impl Write,
+    name: &Path,
+    time_column: &str,
+    fault: &Fault,
+) -> Result<Injected> {
+    let err = |message: String| Error::Data {
+        path: name.to_path_buf(),
+        message,
+    };
+    fault.validate().map_err(|m| err(format!("fault: {m}")))?;
+    let mut reader = ::csv::ReaderBuilder::new()
+        .has_headers(true)
+        .from_reader(input);
+    let header = reader.headers().map_err(|e| err(e.to_string()))?.clone();
+    let column = |wanted: &str, role: &str| {
+        header
+            .iter()
+            .position(|h| h.trim() == wanted)
+            .ok_or_else(|| err(format!("column `{wanted}` ({role}) not found")))
+    };
+    let time_col = column(time_column, "time column")?;
+    let sensor_col = column(&fault.sensor, "faulty sensor")?;
+    let mut writer = ::csv::Writer::from_writer(output);
+    writer
+        .write_record(&header)
+        .map_err(|e| err(e.to_string()))?;
+
+    let mut noise = match fault.shape {
+        Shape::Noise { std, seed } => Some((
+            Pcg64::seed_from_u64(seed),
+            Normal::new(0.0, std).map_err(|e| err(format!("fault: {e}")))?,
+        )),
+        _ => None,
+    };
+    let mut held: Option<f64> = None;
+    let mut last_before: Option<f64> = None;
+    let mut injected = Injected {
+        faulty_rows: 0,
+        first_time: f64::NAN,
+    };
+    let mut record = ::csv::StringRecord::new();
+    let mut out: Vec<String> = Vec::with_capacity(header.len());
+    while reader
+        .read_record(&mut record)
+        .map_err(|e| err(e.to_string()))?
+    {
+        let line = record.position().map_or(0, |p| p.line());
+        let number = |col: usize| -> Result<Option<f64>> {
+            let text = record.get(col).unwrap_or("").trim();
+            if text.is_empty() {
+                return Ok(None);
+            }
+            text.parse::<f64>().map(Some).map_err(|_| {
+                err(format!(
+                    "line {line}, column `{}`: `{text}` is not a number",
+                    &header[col]
+                ))
+            })
+        };
+        let t =
+            number(time_col)?.ok_or_else(|| err(format!("line {line}: the time cell is empty")))?;
+        let active = t >= fault.at && fault.until.is_none_or(|end| t < end);
+        let value = number(sensor_col)?;
+        let new_value = match value {
+            Some(x) if active => {
+                let f = match fault.shape {
+                    Shape::Step { amplitude } => x + amplitude,
+                    Shape::Ramp { amplitude, ramp_s } => {
+                        x + amplitude * ((t - fault.at) / ramp_s).min(1.0)
+                    }
+                    Shape::Stuck => *held.get_or_insert(last_before.unwrap_or(x)),
+                    Shape::Noise { .. } => match &mut noise {
+                        Some((rng, normal)) => x + normal.sample(rng),
+                        None => unreachable!("the generator exists for the noise shape"),
+                    },
+                    Shape::Intermittent {
+                        amplitude,
+                        period_s,
+                        duty,
+                    } => {
+                        let phase = ((t - fault.at) / period_s).fract();
+                        if phase < duty { x + amplitude } else { x }
+                    }
+                };
+                if injected.faulty_rows == 0 {
+                    injected.first_time = t;
+                }
+                injected.faulty_rows += 1;
+                Some(f)
+            }
+            Some(x) => {
+                if t < fault.at {
+                    last_before = Some(x);
+                }
+                None
+            }
+            None => None,
+        };
+        out.clear();
+        out.extend(record.iter().map(str::to_string));
+        if let Some(v) = new_value {
+            out[sensor_col] = format_value(v);
+        }
+        writer.write_record(&out).map_err(|e| err(e.to_string()))?;
+    }
+    writer.flush().map_err(|e| Error::io(name, e))?;
+    if injected.faulty_rows == 0 {
+        return Err(err(format!(
+            "no row of `{}` at or after t = {} s has a value: nothing was injected",
+            fault.sensor, fault.at
+        )));
+    }
+    Ok(injected)
+}
+
+/// The shortest text that reads back as exactly `v`.
+fn format_value(v: f64) -> String {
+    format!("{v}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const FLIGHT: &str = "t,a,b\n0,1.5,x\n1,2,y\n2,,z\n3,4,w\n4,5,v\n";
+
+    fn run(shape: Shape, at: f64, until: Option<f64>) -> Result<(String, Injected)> {
+        let fault = Fault {
+            sensor: "a".into(),
+            at,
+            until,
+            shape,
+        };
+        let mut out = Vec::new();
+        let injected = inject_csv(FLIGHT.as_bytes(), &mut out, Path::new("f.csv"), "t", &fault)?;
+        Ok((String::from_utf8(out).unwrap(), injected))
+    }
+
+    fn column_a(csv: &str) -> Vec<String> {
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().to_string())
+            .collect()
+    }
+
+    #[test]
+    fn a_step_changes_only_the_faulty_cells() {
+        let (out, injected) = run(Shape::Step { amplitude: 0.25 }, 1.0, None).unwrap();
+        assert_eq!(column_a(&out), ["1.5", "2.25", "", "4.25", "5.25"]);
+        assert_eq!(injected.faulty_rows, 3);
+        assert_eq!(injected.first_time, 1.0);
+        // Every other cell is unchanged.
+        for (a, b) in FLIGHT.lines().zip(out.lines()) {
+            let (a, b): (Vec<_>, Vec<_>) = (a.split(',').collect(), b.split(',').collect());
+            assert_eq!((a[0], a[2]), (b[0], b[2]));
+        }
+    }
+
+    #[test]
+    fn ramp_stuck_and_intermittent_follow_their_definitions() {
+        let (out, _) = run(
+            Shape::Ramp {
+                amplitude: 2.0,
+                ramp_s: 2.0,
+            },
+            1.0,
+            None,
+        )
+        .unwrap();
+        assert_eq!(column_a(&out), ["1.5", "2", "", "6", "7"]);
+        let (out, _) = run(Shape::Stuck, 1.0, None).unwrap();
+        assert_eq!(column_a(&out), ["1.5", "1.5", "", "1.5", "1.5"]);
+        let shape = Shape::Intermittent {
+            amplitude: 1.0,
+            period_s: 2.0,
+            duty: 0.5,
+        };
+        let (out, _) = run(shape, 0.0, None).unwrap();
+        assert_eq!(column_a(&out), ["2.5", "2", "", "4", "6"]);
+        let (out, _) = run(Shape::Step { amplitude: 1.0 }, 1.0, Some(3.0)).unwrap();
+        assert_eq!(column_a(&out), ["1.5", "3", "", "4", "5"]);
+    }
+
+    #[test]
+    fn noise_is_seeded() {
+        let shape = Shape::Noise { std: 0.1, seed: 7 };
+        let (a, _) = run(shape, 0.0, None).unwrap();
+        let (b, _) = run(shape, 0.0, None).unwrap();
+        assert_eq!(a, b);
+        assert_ne!(column_a(&a)[0], "1.5");
+        let (c, _) = run(Shape::Noise { std: 0.1, seed: 8 }, 0.0, None).unwrap();
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn bad_requests_are_explained() {
+        let msg = run(Shape::Step { amplitude: 1.0 }, 10.0, None)
+            .unwrap_err()
+            .to_string();
+        assert!(msg.contains("nothing was injected"), "{msg}");
+        let fault = Fault {
+            sensor: "nope".into(),
+            at: 0.0,
+            until: None,
+            shape: Shape::Stuck,
+        };
+        let msg = inject_csv(
+            FLIGHT.as_bytes(),
+            Vec::new(),
+            Path::new("f.csv"),
+            "t",
+            &fault,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            msg.contains("f.csv") && msg.contains("column `nope` (faulty sensor)"),
+            "{msg}"
+        );
+        let msg = run(
+            Shape::Ramp {
+                amplitude: 1.0,
+                ramp_s: 0.0,
+            },
+            0.0,
+            None,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(msg.contains("ramp duration"), "{msg}");
+    }
+}
