@@ -1,1 +1,45 @@
-//! placeholder
+//! Built-in flight simulator that generates aerofdi's default data set.
+//!
+//! A nonlinear six-degree-of-freedom rigid-body model of a Tecnam P92-class
+//! light aircraft (≈ 600 kg, 13.2 m² high wing, 74 kW Rotax 912 ULS with a
+//! fixed-pitch propeller) is flown by its own autopilot through a seeded, random
+//! schedule of manoeuvres in the ISA atmosphere with steady wind and Dryden
+//! turbulence. Fourteen sensors and six input channels are recorded at 10 Hz,
+//! mirroring Table 2 of Cartocci et al., *Sensors* 21 (2021) 1645, §6.
+//!
+//! ```no_run
+//! use aerofdi_sim::{DatasetOptions, write_dataset};
+//! let summary = write_dataset(std::path::Path::new("data"), &DatasetOptions::default())?;
+//! println!("wrote {} flights, config {}", summary.files.len(), summary.config.display());
+//! # Ok::<(), aerofdi_sim::SimError>(())
+//! ```
+//!
+//! Modules, by what they do: [`atmosphere`] (ISA), `aero` (coefficients),
+//! `engine` (Rotax + propeller), `dynamics` (6-DoF equations, RK4), `trim`,
+//! `turbulence` (Dryden), `terrain`, `autopilot`, `schedule` (manoeuvres),
+//! `sensors`, `flight` (one simulated flight) and `dataset` (files).
+
+mod aero;
+pub mod atmosphere;
+mod autopilot;
+mod dataset;
+mod dynamics;
+mod engine;
+mod error;
+mod flight;
+mod linalg;
+mod rng;
+mod schedule;
+mod sensors;
+mod terrain;
+mod trim;
+mod turbulence;
+
+pub use dataset::{DatasetFile, DatasetOptions, DatasetSummary, Role, write_dataset};
+pub use error::SimError;
+pub use flight::{COLUMNS, Flight, FlightConditions, INPUTS, SENSORS, simulate_flight};
+
+/// Integration rate of the fixed-step RK4 integrator, Hz.
+pub const SIM_RATE_HZ: usize = 100;
+/// Output (recording) rate, Hz: the paper's 0.1 s sample time.
+pub const OUTPUT_RATE_HZ: usize = 10;

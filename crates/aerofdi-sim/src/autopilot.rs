@@ -1,0 +1,176 @@
+//! The crate's own autopilot and control-surface servos.
+//!
+//! Classical cascaded loops (cf. Stevens, Lewis & Johnson 2016, ch. 4; Beard & McLain
+//! 2012, ch. 6): heading → bank → aileron with roll-rate damping; a yaw damper with
+//! turn-rate feed-forward and sideslip integral for coordination; altitude → climb
+//! rate → pitch attitude → stabilator with pitch-rate damping; air speed → throttle.
+//! Integrators are clamped to the actuator ranges and track the output while their
+//! loop is bypassed, so re-engagement is bumpless. During an excitation manoeuvre
+//! the loop of the excited axis is frozen and the test input is added to its
+//! held output, as a flight-test engineer would fly a 3-2-1-1.
+
+use crate::atmosphere::G0;
+
+/// Control axes that can be excited.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Axis {
+    Aileron = 0,
+    Rudder = 1,
+    Stabilator = 2,
+    Throttle = 3,
+}
+
+/// Actuator limits: aileron, rudder, stabilator (rad) and throttle fraction.
+const LIMITS: [(f64, f64); 4] = [(-0.35, 0.35), (-0.44, 0.44), (-0.26, 0.26), (0.0, 1.0)];
+/// Servo time constants, s (electromechanical autopilot servos; throttle servo slower).
+const TAU: [f64; 4] = [0.06, 0.06, 0.06, 0.25];
+/// Trim-tab servo time constant, s.
+const TAU_TRIM: f64 = 0.8;
+/// Air-speed envelope within which open-loop throttle holds are allowed, m/s.
+const SPEED_ENVELOPE: (f64, f64) = (34.0, 64.0);
+/// Angle of attack above which the pitch command is reduced (stall protection), rad.
+const ALPHA_PROTECT: f64 = 0.17;
+
+/// What the schedule asks the autopilot to fly.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Commands {
+    /// Air speed, m/s.
+    pub speed: f64,
+    /// Altitude above MSL, m.
+    pub altitude: f64,
+    /// Largest climb or descent rate, m/s.
+    pub climb_rate: f64,
+    /// Heading, rad, unwrapped (a command 2π above the current heading is a full turn).
+    pub heading: f64,
+    /// Largest bank angle, rad.
+    pub bank_limit: f64,
+    /// Open-loop throttle fraction; `None` flies the speed loop.
+    pub throttle_hold: Option<f64>,
+    /// Pitch-trim tab position, rad.
+    pub trim_tab: f64,
+    /// Excited axis and the test-input offset added to its frozen output.
+    pub excitation: Option<(Axis, f64)>,
+}
+
+/// The autopilot's view of the aircraft (from its navigation system).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Measured {
+    pub phi: f64,
+    pub theta: f64,
+    /// Unwrapped heading, rad.
+    pub psi: f64,
+    pub rates: [f64; 3],
+    pub tas: f64,
+    pub alpha: f64,
+    pub beta: f64,
+    /// Vertical speed (up positive), m/s.
+    pub climb: f64,
+    pub altitude: f64,
+}
+
+/// Cascaded-loop autopilot.
+#[derive(Clone, Debug)]
+pub(crate) struct Autopilot {
+    /// Integrators: aileron, rudder, stabilator, throttle; plus the pitch-attitude
+    /// reference integrator of the climb-rate loop.
+    integ: [f64; 4],
+    theta_ref: f64,
+    /// Last outputs and, during an excitation, the frozen output of the excited axis.
+    last: [f64; 4],
+    frozen: Option<(Axis, f64)>,
+}
+
+impl Autopilot {
+    /// Autopilot engaged at a trim point: integrators preset to the trim controls.
+    pub fn new(trim_controls: [f64; 4], trim_theta: f64) -> Self {
+        Self {
+            integ: trim_controls,
+            theta_ref: trim_theta,
+            last: trim_controls,
+            frozen: None,
+        }
+    }
+
+    /// One control update of length `dt`: the demanded aileron, rudder, stabilator (rad)
+    /// and throttle fraction.
+    pub fn update(&mut self, m: &Measured, c: &Commands, dt: f64) -> [f64; 4] {
+        let v = m.tas.max(20.0);
+        // Lateral-directional: heading → bank → aileron; yaw damper and coordination.
+        let phi_cmd = (0.8 * (c.heading - m.psi)).clamp(-c.bank_limit, c.bank_limit);
+        let e_phi = phi_cmd - m.phi;
+        let ail = self.integ[0] + 0.8 * e_phi - 0.05 * m.rates[0];
+        let r_ref = G0 / v * m.phi.sin() * m.theta.cos();
+        let rud = self.integ[1] + 0.3 * (m.rates[2] - r_ref) - 0.5 * m.beta;
+        // Longitudinal: altitude → climb rate → pitch → stabilator.
+        let climb_cmd = (0.15 * (c.altitude - m.altitude)).clamp(-c.climb_rate, c.climb_rate);
+        let e_climb = climb_cmd - m.climb;
+        let protect = 2.0 * (m.alpha - ALPHA_PROTECT).max(0.0);
+        let theta_cmd = (self.theta_ref + 0.012 * e_climb - protect).clamp(-0.17, 0.26);
+        let e_theta = theta_cmd - m.theta;
+        let q_ref = G0 / v * m.phi.sin() * m.phi.tan().clamp(-1.0, 1.0);
+        let stab = self.integ[2] - 1.5 * e_theta + 0.4 * (m.rates[1] - q_ref);
+        // Speed → throttle, unless an open-loop throttle is held inside the envelope.
+        let e_v = c.speed - m.tas;
+        let in_envelope = (SPEED_ENVELOPE.0..SPEED_ENVELOPE.1).contains(&m.tas);
+        let hold = c.throttle_hold.filter(|_| in_envelope);
+        let thr = hold.unwrap_or(self.integ[3] + 0.08 * e_v);
+
+        let mut out = [ail, rud, stab, thr];
+        let rates = [0.2 * e_phi, -0.5 * m.beta, -0.5 * e_theta, 0.02 * e_v];
+        // Excitation: freeze the excited axis at its output when the manoeuvre began.
+        match (c.excitation, self.frozen) {
+            (Some((axis, _)), Some((f, _))) if f == axis => {}
+            (Some((axis, _)), _) => self.frozen = Some((axis, self.last[axis as usize])),
+            (None, _) => self.frozen = None,
+        }
+        let frozen = self.frozen.map(|(a, held)| (a as usize, held));
+        for i in 0..4 {
+            let (lo, hi) = LIMITS[i];
+            if let (Some((axis, held)), Some((_, offset))) = (frozen, c.excitation)
+                && axis == i
+            {
+                out[i] = (held + offset).clamp(lo, hi);
+                continue;
+            }
+            if i == 3 && hold.is_some() {
+                // Bypassed speed loop: track the held throttle for a bumpless return.
+                self.integ[3] = (out[3] - 0.08 * e_v).clamp(lo, hi);
+                out[3] = out[3].clamp(lo, hi);
+                continue;
+            }
+            // Anti-windup: integrate only while the output is not saturated in that direction.
+            let sat_hi = out[i] >= hi && rates[i] > 0.0;
+            let sat_lo = out[i] <= lo && rates[i] < 0.0;
+            if !(sat_hi || sat_lo) {
+                self.integ[i] = (self.integ[i] + rates[i] * dt).clamp(lo, hi);
+            }
+            out[i] = out[i].clamp(lo, hi);
+        }
+        // The pitch-attitude reference integrates the climb-rate error (outer-loop I term).
+        if frozen.is_none_or(|(a, _)| a != Axis::Stabilator as usize) {
+            self.theta_ref = (self.theta_ref + 0.006 * e_climb * dt).clamp(-0.17, 0.26);
+        }
+        self.last = out;
+        out
+    }
+}
+
+/// First-order servos for the four control channels plus the trim tab.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Servos {
+    /// Aileron, rudder, stabilator (rad) and throttle fraction.
+    pub position: [f64; 4],
+    /// Trim-tab position, rad.
+    pub trim_tab: f64,
+}
+
+impl Servos {
+    /// Moves each servo toward its demand over `dt` (exact first-order response).
+    pub fn step(&mut self, demand: [f64; 4], trim_demand: f64, dt: f64) {
+        for i in 0..4 {
+            let k = 1.0 - (-dt / TAU[i]).exp();
+            self.position[i] += k * (demand[i] - self.position[i]);
+        }
+        self.trim_tab += (1.0 - (-dt / TAU_TRIM).exp()) * (trim_demand - self.trim_tab);
+    }
+}
