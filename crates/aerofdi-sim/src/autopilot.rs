@@ -102,7 +102,12 @@ impl Autopilot {
         let r_ref = G0 / v * m.phi.sin() * m.theta.cos();
         let rud = self.integ[1] + 0.3 * (m.rates[2] - r_ref) - 0.5 * m.beta;
         // Longitudinal: altitude → climb rate → pitch → stabilator.
-        let climb_cmd = (0.15 * (c.altitude - m.altitude)).clamp(-c.climb_rate, c.climb_rate);
+        // Speed has priority: a climb that cannot hold the commanded speed (throttle at
+        // its limit) is flattened, and likewise a descent that overspeeds.
+        let e_v = c.speed - m.tas;
+        let climb_max = c.climb_rate * (1.0 - (e_v - 2.0) / 4.0).clamp(0.0, 1.0);
+        let descent_max = c.climb_rate * (1.0 + (e_v + 2.0) / 4.0).clamp(0.0, 1.0);
+        let climb_cmd = (0.15 * (c.altitude - m.altitude)).clamp(-descent_max, climb_max);
         let e_climb = climb_cmd - m.climb;
         let protect = 2.0 * (m.alpha - ALPHA_PROTECT).max(0.0);
         let theta_cmd = (self.theta_ref + 0.012 * e_climb - protect).clamp(-0.17, 0.26);
@@ -110,7 +115,6 @@ impl Autopilot {
         let q_ref = G0 / v * m.phi.sin() * m.phi.tan().clamp(-1.0, 1.0);
         let stab = self.integ[2] - 1.5 * e_theta + 0.4 * (m.rates[1] - q_ref);
         // Speed → throttle, unless an open-loop throttle is held inside the envelope.
-        let e_v = c.speed - m.tas;
         let in_envelope = (SPEED_ENVELOPE.0..SPEED_ENVELOPE.1).contains(&m.tas);
         let hold = c.throttle_hold.filter(|_| in_envelope);
         let thr = hold.unwrap_or(self.integ[3] + 0.08 * e_v);

@@ -83,8 +83,10 @@ pub struct FlightConditions {
     pub turbulence_sigma_mps: f64,
     /// Temperature deviation from ISA, K.
     pub isa_deviation_k: f64,
-    /// Mean terrain elevation, m above MSL.
+    /// Mean elevation of the data set's terrain region, m above MSL.
     pub terrain_base_m: f64,
+    /// Start position relative to the region's centre: north and east, m.
+    pub start_north_east_m: [f64; 2],
 }
 
 /// An in-memory flight record: one column per entry of [`COLUMNS`], sampled at 10 Hz.
@@ -208,7 +210,7 @@ pub(crate) fn run(
 ) -> Result<FlightConditions, SimError> {
     let samples = output_samples(duration_s)?;
     let mut rng = stream(seed, index, Stream::Conditions);
-    let terrain = Terrain::new(seed, index);
+    let terrain = Terrain::new(seed);
     let wind_speed = rng.random_range(0.0..10.0);
     let wind_from: f64 = rng.random_range(0.0..TAU);
     let sigma = rng.random_range(0.3..1.8);
@@ -225,13 +227,6 @@ pub(crate) fn run(
         heading: rng.random_range(0.0..TAU),
         altitude_band: band,
     };
-    let conditions = FlightConditions {
-        wind_speed_mps: wind_speed,
-        wind_from_deg: wind_from.to_degrees(),
-        turbulence_sigma_mps: sigma,
-        isa_deviation_k: atmosphere.isa_deviation_k,
-        terrain_base_m: terrain.base,
-    };
     // Wind blowing *from* `wind_from` moves the air mass toward the opposite direction.
     let wind_ned = [
         -wind_speed * wind_from.cos(),
@@ -243,7 +238,15 @@ pub(crate) fn run(
         altitude: start.altitude,
         heading: start.heading,
         trim_tab: 0.0,
-        north_east: [0.0, 0.0],
+        north_east: [rng.random_range(-20e3..20e3), rng.random_range(-20e3..20e3)],
+    };
+    let conditions = FlightConditions {
+        wind_speed_mps: wind_speed,
+        wind_from_deg: wind_from.to_degrees(),
+        turbulence_sigma_mps: sigma,
+        isa_deviation_k: atmosphere.isa_deviation_k,
+        terrain_base_m: terrain.base,
+        start_north_east_m: point.north_east,
     };
     let trimmed = trim(&point, wind_ned, atmosphere)?;
     let mut schedule = Schedule::generate(

@@ -4,8 +4,8 @@
 //! altimeter and a GPS receiver: white noise, quantisation, per-flight biases on
 //! gyros and accelerometers, and for the vanes a mounting misalignment plus
 //! upwash/sidewash gain. The air-data boom sits ahead of the left wing, so the vanes
-//! also see the rotation-induced flow ω × r. The laser altimeter is body-fixed and
-//! measures the slant range along the body z axis to the terrain below; the GPS
+//! also see the rotation-induced flow ω × r. The laser altimeter reports the height
+//! above the terrain directly below (attitude-compensated by the unit); the GPS
 //! altitude is updated at 1 Hz and held, with a slow, bounded random-walk
 //! (Gauss–Markov, τ = 600 s) error, typical of uncorrected GPS vertical error.
 //! Accelerometer sign convention: nx = f_x/g (forward), ny = f_y/g (right) and
@@ -33,32 +33,32 @@ const GPS_NOISE: f64 = 0.8;
 /// Noise standard deviation and quantisation step of each recorded column
 /// (in the column's output unit), in `flight::COLUMNS` order after `time_s`.
 pub(crate) const GRADE: [(f64, f64); 20] = [
-    (0.10, 0.01),   // alpha, deg
-    (0.15, 0.01),   // beta, deg
-    (0.15, 0.01),   // tas, m/s
-    (0.10, 0.01),   // phi, deg
-    (0.10, 0.01),   // theta, deg
-    (0.25, 0.01),   // psi, deg
-    (0.15, 0.01),   // p, deg/s
-    (0.15, 0.01),   // q, deg/s
-    (0.15, 0.01),   // r, deg/s
-    (0.01, 0.0005), // nx, g
-    (0.01, 0.0005), // ny, g
-    (0.01, 0.0005), // nz, g
-    (0.30, 0.1),    // zlaser, m
-    (0.0, 0.1),     // zgps, m (its error is the held GPS fix error)
-    (0.03, 0.01),   // aileron, deg
-    (0.03, 0.01),   // rudder, deg
-    (0.05, 0.1),    // thrust_lever, percent
-    (0.01, 0.01),   // pitch_trim, deg
-    (0.03, 0.01),   // stabilator, deg
-    (5.0, 1.0),     // engine_rpm, rpm
+    (0.05, 0.01),    // alpha, deg
+    (0.10, 0.01),    // beta, deg
+    (0.15, 0.01),    // tas, m/s
+    (0.10, 0.01),    // phi, deg
+    (0.10, 0.01),    // theta, deg
+    (0.25, 0.01),    // psi, deg
+    (0.05, 0.01),    // p, deg/s
+    (0.05, 0.01),    // q, deg/s
+    (0.05, 0.01),    // r, deg/s
+    (0.003, 0.0005), // nx, g
+    (0.003, 0.0005), // ny, g
+    (0.003, 0.0005), // nz, g
+    (0.30, 0.1),     // zlaser, m
+    (0.0, 0.1),      // zgps, m (its error is the held GPS fix error)
+    (0.03, 0.01),    // aileron, deg
+    (0.03, 0.01),    // rudder, deg
+    (0.05, 0.1),     // thrust_lever, percent
+    (0.01, 0.01),    // pitch_trim, deg
+    (0.03, 0.01),    // stabilator, deg
+    (5.0, 1.0),      // engine_rpm, rpm
 ];
 /// Column of the thrust lever, whose reading is limited to its travel.
 const THRUST_LEVER: usize = 16;
 /// Per-flight bias standard deviations: gyros (deg/s) and accelerometers (g).
-const GYRO_BIAS: f64 = 0.2;
-const ACCEL_BIAS: f64 = 0.004;
+const GYRO_BIAS: f64 = 0.1;
+const ACCEL_BIAS: f64 = 0.002;
 
 /// The true quantities a sensor suite observes at one instant.
 #[derive(Clone, Copy, Debug)]
@@ -99,7 +99,6 @@ pub(crate) fn ideal(t: &Truth) -> [f64; 20] {
     ];
     let boom = AirState::from_body_velocity(local, t.air.rho);
     let n = load_factors(t.specific_force);
-    let tilt = (t.euler[0].cos() * t.euler[1].cos()).max(0.2);
     let d = f64::to_degrees;
     [
         UPWASH * d(boom.alpha) + ALPHA_MISALIGN_DEG,
@@ -114,7 +113,7 @@ pub(crate) fn ideal(t: &Truth) -> [f64; 20] {
         n[0],
         n[1],
         n[2],
-        t.height_agl / tilt,
+        t.height_agl,
         t.altitude,
         d(t.inputs[0]),
         d(t.inputs[1]),
@@ -214,7 +213,7 @@ mod tests {
             "nz = cos θ in level flight"
         );
         assert!((r[9] - 0.03f64.sin()).abs() < 1e-12);
-        assert!((r[2] - 50.0).abs() < 1e-12 && (r[12] - 500.0 / 0.03f64.cos()).abs() < 1e-9);
+        assert!((r[2] - 50.0).abs() < 1e-12 && (r[12] - 500.0).abs() < 1e-12);
         assert!((r[0] - (UPWASH * 0.03f64.to_degrees() + ALPHA_MISALIGN_DEG)).abs() < 1e-9);
         // A pitch rate lowers the local angle of attack at a boom ahead of the CG.
         let pitching = Truth {

@@ -1,6 +1,7 @@
-//! Terrain elevation under the flight track: a per-flight base elevation plus a sum of
-//! randomly oriented sinusoidal ridges (wavelengths 1.5–25 km), a smooth stand-in for
-//! rolling countryside that the laser altimeter sees and the GPS altitude does not.
+//! Terrain elevation under the flight track: one region per data set (all its flights
+//! start from the same area), a base elevation plus a sum of randomly oriented
+//! sinusoidal ridges (wavelengths 1.5–25 km), a smooth stand-in for rolling
+//! countryside that the laser altimeter sees and the GPS altitude does not.
 
 use crate::rng::{Stream, stream};
 use rand::RngExt;
@@ -8,7 +9,7 @@ use rand::RngExt;
 /// Number of sinusoidal components.
 const WAVES: usize = 6;
 /// Maximum total relief amplitude about the base elevation, m.
-pub(crate) const MAX_RELIEF: f64 = 150.0;
+pub(crate) const MAX_RELIEF: f64 = 80.0;
 
 /// A terrain elevation field over north/east coordinates.
 #[derive(Clone, Debug)]
@@ -20,13 +21,13 @@ pub(crate) struct Terrain {
 }
 
 impl Terrain {
-    /// The terrain of flight `index` of data set `seed`.
-    pub fn new(seed: u64, index: usize) -> Self {
-        let mut rng = stream(seed, index, Stream::Terrain);
-        let base = rng.random_range(0.0..600.0);
+    /// The terrain region of data set `seed`.
+    pub fn new(seed: u64) -> Self {
+        let mut rng = stream(seed, 0, Stream::Terrain);
+        let base = rng.random_range(0.0..400.0);
         let weights: [f64; WAVES] = std::array::from_fn(|_| rng.random_range(0.2..1.0));
         let total: f64 = weights.iter().sum();
-        let relief = rng.random_range(40.0..MAX_RELIEF);
+        let relief = rng.random_range(20.0..MAX_RELIEF);
         let waves = std::array::from_fn(|i| {
             let lambda: f64 = rng.random_range(1500.0..25_000.0);
             let dir: f64 = rng.random_range(0.0..std::f64::consts::TAU);
@@ -59,7 +60,7 @@ mod tests {
 
     #[test]
     fn relief_is_bounded_and_varies() {
-        let t = Terrain::new(7, 2);
+        let t = Terrain::new(7);
         let heights: Vec<f64> = (0..2000)
             .map(|i| t.elevation(i as f64 * 50.0, i as f64 * 20.0))
             .collect();
