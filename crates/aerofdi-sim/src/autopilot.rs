@@ -117,10 +117,10 @@ impl Autopilot {
         // Speed → throttle, unless an open-loop throttle is held inside the envelope.
         let in_envelope = (SPEED_ENVELOPE.0..SPEED_ENVELOPE.1).contains(&m.tas);
         let hold = c.throttle_hold.filter(|_| in_envelope);
-        let thr = hold.unwrap_or(self.integ[3] + 0.08 * e_v);
+        let thr = hold.unwrap_or(self.integ[3] + 0.05 * e_v);
 
         let mut out = [ail, rud, stab, thr];
-        let rates = [0.2 * e_phi, -0.5 * m.beta, -0.5 * e_theta, 0.02 * e_v];
+        let rates = [0.2 * e_phi, -0.5 * m.beta, -0.5 * e_theta, 0.015 * e_v];
         // Excitation: freeze the excited axis at its output when the manoeuvre began.
         match (c.excitation, self.frozen) {
             (Some((axis, _)), Some((f, _))) if f == axis => {}
@@ -138,7 +138,7 @@ impl Autopilot {
             }
             if i == 3 && hold.is_some() {
                 // Bypassed speed loop: track the held throttle for a bumpless return.
-                self.integ[3] = (out[3] - 0.08 * e_v).clamp(lo, hi);
+                self.integ[3] = (out[3] - 0.05 * e_v).clamp(lo, hi);
                 out[3] = out[3].clamp(lo, hi);
                 continue;
             }

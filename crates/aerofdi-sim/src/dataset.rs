@@ -201,26 +201,29 @@ pub(crate) fn csv_text(flight: &Flight) -> String {
 
 /// Largest fault amplitude to study per sensor, in the sensor's unit.
 ///
-/// α, β and TAS are the paper's Table 5 values. The others are sized the same way: a
-/// few (≈ 4–6) times the RMS error of the sensor's linear model on this simulated data
-/// (measured by the test `flight::tests::sensors_are_linearly_predictable`, which
-/// prints them), and in any case well above the sensor's noise and bias, so that a
-/// fault of this size is isolable but not trivially large.
+/// α, β and TAS are the paper's Table 5 values (8, 15 and 3 times the RMS error of
+/// their static linear models on this simulated data). The others are sized the same
+/// way, at three to four times the validation RMSE of the sensor's static linear model
+/// (least squares on all other sensors and inputs, five 28-minute training flights of
+/// seed 1 and a held-out validation flight: the regression of
+/// `tests/predictability.rs`, which prints these RMSEs), in every case well above the
+/// sensor's noise and bias. The heading has no static linear model (its error exceeds
+/// its spread: ψ integrates the yaw rate), so its bound is a gross heading error.
 const MAX_FAULT: [f64; 14] = [
-    2.0,  // alpha, deg (Table 5)
-    5.0,  // beta, deg (Table 5)
-    3.0,  // tas, m/s (Table 5)
-    3.0,  // phi, deg
-    2.0,  // theta, deg
-    5.0,  // psi, deg
-    3.0,  // p, deg/s
-    3.0,  // q, deg/s
-    3.0,  // r, deg/s
-    0.05, // nx, g
-    0.05, // ny, g
-    0.15, // nz, g
-    30.0, // zlaser, m
-    30.0, // zgps, m
+    2.0,  // alpha, deg (Table 5; model RMSE 0.24)
+    5.0,  // beta, deg (Table 5; 0.33)
+    3.0,  // tas, m/s (Table 5; 1.0)
+    20.0, // phi, deg (6.2: roll angle is weakly tied to the other signals)
+    6.0,  // theta, deg (1.6)
+    20.0, // psi, deg (no static model; gross heading error)
+    4.0,  // p, deg/s (0.92)
+    2.0,  // q, deg/s (0.45)
+    6.0,  // r, deg/s (1.5)
+    0.03, // nx, g (0.0062)
+    0.03, // ny, g (0.0074)
+    0.25, // nz, g (0.061)
+    80.0, // zlaser, m (20: unmodelled terrain)
+    80.0, // zgps, m (19)
 ];
 
 /// The `p92.toml` configuration for data written with `seed`.

@@ -264,7 +264,8 @@ pub(crate) fn run(
         trim_tab: 0.0,
     };
     let mut state = trimmed.state;
-    let mut psi = state.euler()[2];
+    // Unwrapped heading, starting at the schedule's (unwrapped) start heading.
+    let mut psi = start.heading + wrap_pi(state.euler()[2] - start.heading);
     let dt = 1.0 / SIM_RATE_HZ as f64;
     let per_output = SIM_RATE_HZ / OUTPUT_RATE_HZ;
     let mut gust = [0.0; 3];

@@ -170,8 +170,8 @@ impl Schedule {
                     let (axis, amp, unit) = match next_axis {
                         0 => (
                             Axis::Aileron,
-                            rng.random_range(1.5f64..4.0).to_radians(),
-                            rng.random_range(0.3..0.7),
+                            rng.random_range(1f64..2.5).to_radians(),
+                            rng.random_range(0.3..0.5),
                         ),
                         1 => (
                             Axis::Rudder,

@@ -1,6 +1,7 @@
 //! The data must suit the paper's method: each sensor linearly predictable from the
 //! other sensors and the inputs, with a normalised RMSE well below 1 but not zero.
-//! Fitted by least squares on three 30-minute flights, evaluated on a fourth.
+//! As in the paper (§6–7): fitted by least squares on five training flights of
+//! 28 minutes, evaluated on a held-out validation flight.
 
 use aerofdi_sim::{COLUMNS, Flight, simulate_flight};
 
@@ -29,45 +30,39 @@ fn cholesky_solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Vec<f64> {
     b
 }
 
-/// Regressor rows (all columns except time and the target, plus a constant) and targets.
-fn rows(f: &Flight, target: usize) -> (Vec<Vec<f64>>, Vec<f64>) {
-    let cols = f.columns();
-    let x = (0..f.len())
-        .map(|k| {
-            let mut r: Vec<f64> = (1..COLUMNS.len())
-                .filter(|&c| c != target)
-                .map(|c| cols[c][k])
-                .collect();
-            r.push(1.0);
-            r
-        })
-        .collect();
-    (x, cols[target].clone())
+/// Signals 1..=20 of row `k` (all columns but time) followed by a constant 1.
+fn row(f: &Flight, k: usize) -> Vec<f64> {
+    let mut r: Vec<f64> = f.columns()[1..].iter().map(|c| c[k]).collect();
+    r.push(1.0);
+    r
 }
 
-fn nrmse(train: &[Flight], test: &Flight, target: usize) -> f64 {
-    let mut xs = Vec::new();
-    let mut ys = Vec::new();
-    for f in train {
-        let (x, y) = rows(f, target);
-        xs.extend(x);
-        ys.extend(y);
-    }
-    // Standardise regressors for conditioning.
-    let n = xs[0].len();
-    let mean: Vec<f64> = (0..n)
-        .map(|j| xs.iter().map(|r| r[j]).sum::<f64>() / xs.len() as f64)
+#[test]
+fn sensors_are_linearly_predictable_from_the_others() {
+    let train: Vec<Flight> = (0..5)
+        .map(|i| simulate_flight(1, i, 1680.0).expect("flight"))
         .collect();
-    let scale: Vec<f64> = (0..n)
+    let test = simulate_flight(1, 5, 1875.0).expect("flight");
+    let m = COLUMNS.len(); // 20 signals + constant
+    // Standardise with the training statistics, then one Gram matrix serves every model.
+    let rows: Vec<Vec<f64>> = train
+        .iter()
+        .flat_map(|f| (0..f.len()).map(move |k| row(f, k)))
+        .collect();
+    let n = rows.len() as f64;
+    let mean: Vec<f64> = (0..m)
+        .map(|j| rows.iter().map(|r| r[j]).sum::<f64>() / n)
+        .collect();
+    let scale: Vec<f64> = (0..m)
         .map(|j| {
-            let v = xs.iter().map(|r| (r[j] - mean[j]).powi(2)).sum::<f64>() / xs.len() as f64;
+            let v = rows.iter().map(|r| (r[j] - mean[j]).powi(2)).sum::<f64>() / n;
             if v > 0.0 { v.sqrt() } else { 1.0 }
         })
         .collect();
     let z = |r: &[f64]| -> Vec<f64> {
-        (0..n)
+        (0..m)
             .map(|j| {
-                if j + 1 == n {
+                if j + 1 == m {
                     1.0
                 } else {
                     (r[j] - mean[j]) / scale[j]
@@ -75,40 +70,44 @@ fn nrmse(train: &[Flight], test: &Flight, target: usize) -> f64 {
             })
             .collect()
     };
-    let mut ata = vec![vec![0.0; n]; n];
-    let mut aty = vec![0.0; n];
-    for (r, y) in xs.iter().zip(&ys) {
+    let mut gram = vec![vec![0.0; m]; m];
+    for r in &rows {
         let r = z(r);
-        for i in 0..n {
-            aty[i] += r[i] * y;
-            for j in 0..n {
-                ata[i][j] += r[i] * r[j];
+        for i in 0..m {
+            for j in 0..m {
+                gram[i][j] += r[i] * r[j];
             }
         }
     }
-    let beta = cholesky_solve(ata, aty);
-    let (x, y) = rows(test, target);
-    let my = y.iter().sum::<f64>() / y.len() as f64;
-    let sd = (y.iter().map(|v| (v - my).powi(2)).sum::<f64>() / y.len() as f64).sqrt();
-    let mse = x
-        .iter()
-        .zip(&y)
-        .map(|(r, y)| (z(r).iter().zip(&beta).map(|(a, b)| a * b).sum::<f64>() - y).powi(2))
-        .sum::<f64>()
-        / y.len() as f64;
-    mse.sqrt() / sd
-}
+    let test_rows: Vec<Vec<f64>> = (0..test.len()).map(|k| z(&row(&test, k))).collect();
 
-#[test]
-fn sensors_are_linearly_predictable_from_the_others() {
-    // Three 30-minute training flights and one validation flight of the default seed.
-    let flights: Vec<Flight> = (0..4)
-        .map(|i| simulate_flight(1, i, 1800.0).expect("flight"))
-        .collect();
     let mut report = Vec::new();
     for (target, &name) in COLUMNS.iter().enumerate().take(15).skip(1) {
-        let e = nrmse(&flights[..3], &flights[3], target);
-        report.push(format!("{name}={e:.3}"));
+        let t = target - 1;
+        let others: Vec<usize> = (0..m).filter(|&j| j != t).collect();
+        let a = others
+            .iter()
+            .map(|&i| others.iter().map(|&j| gram[i][j]).collect())
+            .collect();
+        let b = others.iter().map(|&i| gram[i][t]).collect();
+        let beta = cholesky_solve(a, b);
+        let y: Vec<f64> = test_rows
+            .iter()
+            .map(|r| r[t] * scale[t] + mean[t])
+            .collect();
+        let my = y.iter().sum::<f64>() / y.len() as f64;
+        let sd = (y.iter().map(|v| (v - my).powi(2)).sum::<f64>() / y.len() as f64).sqrt();
+        let mse = test_rows
+            .iter()
+            .zip(&y)
+            .map(|(r, y)| {
+                let pred: f64 = others.iter().zip(&beta).map(|(&j, b)| r[j] * b).sum();
+                (pred * scale[t] + mean[t] - y).powi(2)
+            })
+            .sum::<f64>()
+            / y.len() as f64;
+        let e = mse.sqrt() / sd;
+        report.push(format!("{name}={e:.3} (RMSE {:.4})", mse.sqrt()));
         // Noise and unmodelled nonlinearity keep every model imperfect.
         assert!(
             e > 0.02,
@@ -119,10 +118,10 @@ fn sensors_are_linearly_predictable_from_the_others() {
         // longitudinal load factor and heights (linear physics) very well.
         let limit = match name {
             "psi" => f64::INFINITY,
-            "alpha" | "tas" | "nx" | "zlaser" | "zgps" => 0.3,
-            _ => 0.9,
+            "alpha" | "tas" | "nx" | "zlaser" | "zgps" => 0.25,
+            _ => 0.8,
         };
         assert!(e < limit, "{name} NRMSE {e} ≥ {limit}");
     }
-    println!("validation NRMSE: {}", report.join(" "));
+    println!("validation NRMSE: {}", report.join(", "));
 }
