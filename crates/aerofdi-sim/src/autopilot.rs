@@ -27,7 +27,11 @@ const TAU: [f64; 4] = [0.06, 0.06, 0.06, 0.25];
 /// Trim-tab servo time constant, s.
 const TAU_TRIM: f64 = 0.8;
 /// Air-speed envelope within which open-loop throttle holds are allowed, m/s.
-const SPEED_ENVELOPE: (f64, f64) = (34.0, 64.0);
+const SPEED_ENVELOPE: (f64, f64) = (38.0, 64.0);
+/// Largest rate of the bank-angle reference, rad/s (10°/s, a comfortable roll-in).
+const ROLL_RATE_LIMIT: f64 = 0.1745;
+/// Throttle feed-forward per m/s of commanded climb rate.
+const CLIMB_FEED_FORWARD: f64 = 0.16;
 /// Angle of attack above which the pitch command is reduced (stall protection), rad.
 const ALPHA_PROTECT: f64 = 0.17;
 
@@ -75,9 +79,13 @@ pub(crate) struct Autopilot {
     /// reference integrator of the climb-rate loop.
     integ: [f64; 4],
     theta_ref: f64,
+    /// Rate-limited bank-angle reference, rad.
+    phi_ref: f64,
     /// Last outputs and, during an excitation, the frozen output of the excited axis.
     last: [f64; 4],
     frozen: Option<(Axis, f64)>,
+    /// Whether the current throttle hold was ended by the speed envelope.
+    hold_released: bool,
 }
 
 impl Autopilot {
@@ -86,8 +94,10 @@ impl Autopilot {
         Self {
             integ: trim_controls,
             theta_ref: trim_theta,
+            phi_ref: 0.0,
             last: trim_controls,
             frozen: None,
+            hold_released: false,
         }
     }
 
@@ -96,28 +106,46 @@ impl Autopilot {
     pub fn update(&mut self, m: &Measured, c: &Commands, dt: f64) -> [f64; 4] {
         let v = m.tas.max(20.0);
         // Lateral-directional: heading → bank → aileron; yaw damper and coordination.
-        let phi_cmd = (0.8 * (c.heading - m.psi)).clamp(-c.bank_limit, c.bank_limit);
-        let e_phi = phi_cmd - m.phi;
+        // Bank limit reduced below 42 m/s (to 30 % of it at 30 m/s) to keep stall margin.
+        let bank_limit = c.bank_limit * ((m.tas - 30.0) / 12.0).clamp(0.3, 1.0);
+        let phi_cmd = (0.8 * (c.heading - m.psi)).clamp(-bank_limit, bank_limit);
+        // The bank reference moves toward the command at most at ROLL_RATE_LIMIT.
+        let step = ROLL_RATE_LIMIT * dt;
+        self.phi_ref += (phi_cmd - self.phi_ref).clamp(-step, step);
+        let e_phi = self.phi_ref - m.phi;
         let ail = self.integ[0] + 0.8 * e_phi - 0.05 * m.rates[0];
         let r_ref = G0 / v * m.phi.sin() * m.theta.cos();
         let rud = self.integ[1] + 0.3 * (m.rates[2] - r_ref) - 0.5 * m.beta;
         // Longitudinal: altitude → climb rate → pitch → stabilator.
         // Speed has priority: a climb that cannot hold the commanded speed (throttle at
-        // its limit) is flattened, and likewise a descent that overspeeds.
+        // its limit) is flattened and, if the aircraft is still slower, turned into a
+        // descent; likewise a descent that overspeeds is flattened.
         let e_v = c.speed - m.tas;
-        let climb_max = c.climb_rate * (1.0 - (e_v - 2.0) / 4.0).clamp(0.0, 1.0);
-        let descent_max = c.climb_rate * (1.0 + (e_v + 2.0) / 4.0).clamp(0.0, 1.0);
-        let climb_cmd = (0.15 * (c.altitude - m.altitude)).clamp(-descent_max, climb_max);
+        // Open-loop throttle holds let the speed float; leaving the speed envelope ends
+        // the hold for good (until the schedule's next one), so it cannot chatter.
+        let in_envelope = (SPEED_ENVELOPE.0..SPEED_ENVELOPE.1).contains(&m.tas);
+        self.hold_released = c.throttle_hold.is_some() && (self.hold_released || !in_envelope);
+        let hold = c.throttle_hold.filter(|_| !self.hold_released);
+        let e_v_priority = if hold.is_some() { 0.0 } else { e_v };
+        let climb_max = c.climb_rate * (1.0 - (e_v_priority - 2.0) / 4.0).clamp(-1.0, 1.0);
+        let descent_max = c.climb_rate * (1.0 + (e_v_priority + 2.0) / 4.0).clamp(0.0, 1.0);
+        let climb_cmd = (0.15 * (c.altitude - m.altitude))
+            .min(climb_max)
+            .max(-descent_max);
         let e_climb = climb_cmd - m.climb;
+        // Stall protection from α, and speed-on-pitch when more than 3 m/s slow, so a
+        // climb short of power never trades air speed away (back side of the drag curve).
         let protect = 2.0 * (m.alpha - ALPHA_PROTECT).max(0.0);
-        let theta_cmd = (self.theta_ref + 0.012 * e_climb - protect).clamp(-0.17, 0.26);
+        let slow = (e_v_priority - 3.0).max(0.0);
+        let theta_cmd =
+            (self.theta_ref + 0.012 * e_climb - protect - 0.02 * slow).clamp(-0.17, 0.26);
         let e_theta = theta_cmd - m.theta;
         let q_ref = G0 / v * m.phi.sin() * m.phi.tan().clamp(-1.0, 1.0);
         let stab = self.integ[2] - 1.5 * e_theta + 0.4 * (m.rates[1] - q_ref);
-        // Speed → throttle, unless an open-loop throttle is held inside the envelope.
-        let in_envelope = (SPEED_ENVELOPE.0..SPEED_ENVELOPE.1).contains(&m.tas);
-        let hold = c.throttle_hold.filter(|_| in_envelope);
-        let thr = hold.unwrap_or(self.integ[3] + 0.05 * e_v);
+        // Speed → throttle, unless an open-loop throttle is held.
+        // Climb-power feed-forward: W·ḣ is ≈ 16 % of full power per m/s of climb.
+        let feed_forward = CLIMB_FEED_FORWARD * climb_cmd.max(0.0);
+        let thr = hold.unwrap_or(self.integ[3] + 0.05 * e_v + feed_forward);
 
         let mut out = [ail, rud, stab, thr];
         let rates = [0.2 * e_phi, -0.5 * m.beta, -0.5 * e_theta, 0.015 * e_v];
@@ -138,7 +166,7 @@ impl Autopilot {
             }
             if i == 3 && hold.is_some() {
                 // Bypassed speed loop: track the held throttle for a bumpless return.
-                self.integ[3] = (out[3] - 0.05 * e_v).clamp(lo, hi);
+                self.integ[3] = (out[3] - 0.05 * e_v - feed_forward).clamp(lo, hi);
                 out[3] = out[3].clamp(lo, hi);
                 continue;
             }
@@ -151,7 +179,9 @@ impl Autopilot {
             out[i] = out[i].clamp(lo, hi);
         }
         // The pitch-attitude reference integrates the climb-rate error (outer-loop I term).
-        if frozen.is_none_or(|(a, _)| a != Axis::Stabilator as usize) {
+        // It does not wind nose-up while the aircraft is slow.
+        let nose_up_while_slow = slow > 0.0 && e_climb > 0.0;
+        if frozen.is_none_or(|(a, _)| a != Axis::Stabilator as usize) && !nose_up_while_slow {
             self.theta_ref = (self.theta_ref + 0.006 * e_climb * dt).clamp(-0.17, 0.26);
         }
         self.last = out;
