@@ -1,21 +1,23 @@
-//! Measures simulation speed: `cargo run --release -p aerofdi-sim --example speed [SECONDS]`.
+//! Measures simulation speed by writing the default data set (9 flights, 4 h 25 min of
+//! flight) into a temporary directory:
+//! `cargo run --release -p aerofdi-sim --example speed`.
 
+use aerofdi_sim::{DatasetOptions, Role, write_dataset};
 use std::time::Instant;
 
 fn main() -> Result<(), aerofdi_sim::SimError> {
-    let seconds: f64 = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(3600.0);
+    let dir = std::env::temp_dir().join(format!("aerofdi-sim-speed-{}", std::process::id()));
     let start = Instant::now();
-    let flight = aerofdi_sim::simulate_flight(1, 0, seconds)?;
+    let summary = write_dataset(&dir, &DatasetOptions::default())?;
     let wall = start.elapsed().as_secs_f64();
+    let flown = summary.total_duration_s(Role::Train) + summary.total_duration_s(Role::Validate);
+    let samples: usize = summary.files.iter().map(|f| f.samples).sum();
     println!(
-        "simulated {:.0} s of flight ({} samples) in {:.3} s wall: {:.0}x real time",
-        flight.duration_s(),
-        flight.len(),
-        wall,
-        flight.duration_s() / wall
+        "wrote {} flights ({flown:.0} s of flight, {samples} samples) in {wall:.2} s: {:.0}x real time",
+        summary.files.len(),
+        flown / wall
     );
+    // Best effort: the data were only written to be timed.
+    let _ = std::fs::remove_dir_all(&dir);
     Ok(())
 }

@@ -225,6 +225,7 @@ pub(crate) fn run(
         speed: rng.random_range(46.0..54.0),
         altitude: rng.random_range(band.0..band.1),
         heading: rng.random_range(0.0..TAU),
+        trim_tab: rng.random_range(-3f64..3.0).to_radians(),
         altitude_band: band,
     };
     // Wind blowing *from* `wind_from` moves the air mass toward the opposite direction.
@@ -237,7 +238,7 @@ pub(crate) fn run(
         tas: start.speed,
         altitude: start.altitude,
         heading: start.heading,
-        trim_tab: 0.0,
+        trim_tab: start.trim_tab,
         north_east: [rng.random_range(-20e3..20e3), rng.random_range(-20e3..20e3)],
     };
     let conditions = FlightConditions {
@@ -261,7 +262,7 @@ pub(crate) fn run(
     let mut autopilot = Autopilot::new(controls, trimmed.state.euler()[1]);
     let mut servos = Servos {
         position: controls,
-        trim_tab: 0.0,
+        trim_tab: start.trim_tab,
     };
     let mut state = trimmed.state;
     // Unwrapped heading, starting at the schedule's (unwrapped) start heading.
@@ -430,6 +431,7 @@ mod tests {
             let nz = ideal(&truth_of(s))[11];
             worst = worst.max((nz - 1.0).abs());
         });
+        println!("steady level flight: |nz − 1| ≤ {worst:.2e}");
         // nz = cos θ cos φ in unaccelerated flight; θ ≈ 2° gives 0.9994.
         assert!(worst < 2e-3, "|nz − 1| up to {worst}");
     }
@@ -458,6 +460,11 @@ mod tests {
             }
             last_psi = Some((s.time, s.psi));
         });
+        println!(
+            "steady 25° turn: turn-rate error ≤ {:.3} %, |β| ≤ {:.4}°",
+            100.0 * worst_ratio,
+            worst_beta.to_degrees()
+        );
         assert!(samples > 100);
         assert!(worst_ratio < 0.03, "turn-rate error {worst_ratio}");
         assert!(
@@ -468,6 +475,7 @@ mod tests {
 
     #[test]
     fn hundred_seeds_stay_in_the_envelope_with_tas_from_the_state() {
+        let (mut worst_alpha, mut lowest_agl, mut slowest) = (0.0f64, f64::MAX, f64::MAX);
         for seed in 0..100 {
             let mut count = 0;
             let mut max_alpha: f64 = 0.0;
@@ -482,6 +490,8 @@ mod tests {
                     .sum();
                 assert!((s.eval.air.tas - rel.sqrt()).abs() < 1e-9);
                 max_alpha = max_alpha.max(s.eval.air.alpha);
+                lowest_agl = lowest_agl.min(s.state.altitude() - s.terrain);
+                slowest = slowest.min(s.eval.air.tas);
                 assert!(
                     s.state.altitude() - s.terrain > MIN_AGL,
                     "seed {seed}: crash"
@@ -493,7 +503,13 @@ mod tests {
                 max_alpha < ALPHA_STALL,
                 "seed {seed}: stall, α = {max_alpha}"
             );
+            worst_alpha = worst_alpha.max(max_alpha);
         }
+        println!(
+            "100 seeds × 10 min: max α {:.2}° (stall {:.1}°), min height above terrain {lowest_agl:.0} m, min TAS {slowest:.1} m/s",
+            worst_alpha.to_degrees(),
+            ALPHA_STALL.to_degrees()
+        );
     }
 
     #[test]

@@ -14,13 +14,25 @@
 //! # Ok::<(), aerofdi_sim::SimError>(())
 //! ```
 //!
-//! Modules, by what they do: [`atmosphere`] (ISA), `aero` (coefficients),
+//! # Recorded columns
+//!
+//! [`COLUMNS`], in file order: `time_s` (s, from 0 in steps of 0.1); the sensors
+//! `alpha`, `beta` (deg, vane readings), `tas` (m/s), `phi`, `theta` (deg), `psi` (deg,
+//! unwrapped: continuous through ±180°), `p`, `q`, `r` (deg/s, body axes), `nx`, `ny`,
+//! `nz` (g, body-axis load factors: specific force over g with x forward, y right and
+//! **z up**, so `nz` ≈ +1 in level flight), `zlaser` (m above the terrain below),
+//! `zgps` (m above MSL); and the inputs `aileron` (deg, positive rolls right),
+//! `rudder` (deg, positive yaws left), `thrust_lever` (percent, 0–100), `pitch_trim`
+//! (deg, trim-tab position), `stabilator` (deg, trailing edge down positive, pitches
+//! down) and `engine_rpm` (crankshaft rpm).
+//!
+//! Modules, by what they do: `atmosphere` (ISA), `aero` (coefficients),
 //! `engine` (Rotax + propeller), `dynamics` (6-DoF equations, RK4), `trim`,
 //! `turbulence` (Dryden), `terrain`, `autopilot`, `schedule` (manoeuvres),
 //! `sensors`, `flight` (one simulated flight) and `dataset` (files).
 
 mod aero;
-pub mod atmosphere;
+mod atmosphere;
 mod autopilot;
 mod dataset;
 mod dynamics;

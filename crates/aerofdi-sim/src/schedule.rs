@@ -76,6 +76,8 @@ pub(crate) struct Start {
     pub speed: f64,
     pub altitude: f64,
     pub heading: f64,
+    /// Pitch-trim tab position at the start, rad.
+    pub trim_tab: f64,
     pub altitude_band: (f64, f64),
 }
 
@@ -89,7 +91,7 @@ impl Schedule {
             heading: start.heading,
             bank_limit: 10f64.to_radians(),
             throttle_hold: None,
-            trim_tab: 0.0,
+            trim_tab: start.trim_tab,
             excitation: None,
         };
         // Start with a short steady leg so the flight opens trimmed.
@@ -247,6 +249,7 @@ mod tests {
             speed: 50.0,
             altitude: 1500.0,
             heading: 0.0,
+            trim_tab: 0.0,
             altitude_band: (1000.0, 2500.0),
         };
         let (mut left, mut right) = (0, 0);

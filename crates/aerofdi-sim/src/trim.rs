@@ -191,6 +191,9 @@ mod tests {
             let e = s.euler();
             max_att = max_att.max((e[0] - e0[0]).abs()).max((e[1] - e0[1]).abs());
         }
+        println!(
+            "60 s hands-off: |Δh| ≤ {max_dh:.2e} m, |ΔV| ≤ {max_dv:.2e} m/s, |Δφ|,|Δθ| ≤ {max_att:.2e} rad"
+        );
         // Bounds: altitude within 0.5 m, speed within 0.05 m/s, attitude within 0.1°.
         assert!(max_dh < 0.5, "altitude drift {max_dh} m");
         assert!(max_dv < 0.05, "speed drift {max_dv} m/s");
@@ -198,5 +201,70 @@ mod tests {
             max_att < 0.1f64.to_radians(),
             "attitude drift {max_att} rad"
         );
+    }
+}
+
+#[cfg(test)]
+mod phugoid {
+    use super::*;
+    use crate::atmosphere::G0;
+    use crate::dynamics::rk4_step;
+
+    #[test]
+    fn perturbed_trim_shows_a_bounded_phugoid_with_lanchester_period() {
+        let atm = Atmosphere {
+            isa_deviation_k: 0.0,
+        };
+        let v0 = 50.0;
+        let pt = TrimPoint {
+            tas: v0,
+            altitude: 1000.0,
+            heading: 0.0,
+            trim_tab: 0.0,
+            north_east: [0.0, 0.0],
+        };
+        let t = trim(&pt, [0.0; 3], atm).expect("trim");
+        let inp = Inputs {
+            surfaces: t.surfaces,
+            throttle: t.throttle,
+            wind_ned: [0.0; 3],
+            gust_body: [0.0; 3],
+            atmosphere: atm,
+        };
+        // +1 m/s forward speed, controls fixed: the phugoid trades speed and height.
+        let mut s = t.state;
+        s.0[3] += 1.0;
+        let mut crossings = Vec::new();
+        let (mut prev, mut max_dh, mut early, mut late) = (1.0, 0.0f64, 0.0f64, 0.0f64);
+        for k in 1..=12_000 {
+            s = rk4_step(&s, &inp, 0.01);
+            let dv = evaluate(&s, &inp).air.tas - v0;
+            if prev < 0.0 && dv >= 0.0 {
+                crossings.push(k as f64 * 0.01);
+            }
+            prev = dv;
+            max_dh = max_dh.max((s.altitude() - 1000.0).abs());
+            if k <= 4000 {
+                early = early.max(dv.abs());
+            } else if k > 8000 {
+                late = late.max(dv.abs());
+            }
+        }
+        // Energy bound: 1 m/s at 50 m/s is worth v Δv / g ≈ 5 m of height.
+        assert!(early < 1.5 && max_dh < 10.0, "Δv {early}, Δh {max_dh}");
+        // Lanchester's phugoid period T = π √2 V / g (22.7 s at 50 m/s) neglects the
+        // pitch-moment coupling and the propeller's thrust change with speed, both of
+        // which lengthen the period: we require 1.0–1.7 times it, and a damped mode.
+        assert!(crossings.len() >= 3, "phugoid oscillates: {crossings:?}");
+        let period = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+        let lanchester = std::f64::consts::PI * 2f64.sqrt() * v0 / G0;
+        println!(
+            "phugoid period {period:.1} s (Lanchester {lanchester:.1} s), max |Δh| {max_dh:.2} m, |Δv| {early:.2} → {late:.2} m/s"
+        );
+        assert!(
+            (1.0..1.7).contains(&(period / lanchester)),
+            "period {period}"
+        );
+        assert!(late < 0.8 * early, "phugoid damped: {early} → {late}");
     }
 }
