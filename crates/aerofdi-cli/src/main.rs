@@ -14,6 +14,10 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// The whole method on the built-in simulated data set: simulate, fit, evaluate, report.
+    Demo(cmd::demo::Args),
+    /// Write the built-in data set of simulated flights and its configuration.
+    Simulate(cmd::simulate::Args),
     /// Identify sensor models from fault-free flights and write a model file (paper §7).
     Fit(cmd::fit::Args),
     /// Run the online scheme over a flight log or standard input, one JSON line per sample.
@@ -24,6 +28,8 @@ enum Command {
 
 fn main() -> anyhow::Result<()> {
     match Cli::parse().command {
+        Command::Demo(args) => cmd::demo::run(args),
+        Command::Simulate(args) => cmd::simulate::run(args).map(|_| ()),
         Command::Fit(args) => cmd::fit::run(args),
         Command::Monitor(args) => cmd::monitor::run(args),
         Command::Inject(args) => cmd::inject::run(args),

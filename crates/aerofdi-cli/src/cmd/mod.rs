@@ -1,5 +1,7 @@
 //! One module per subcommand.
 
+pub mod demo;
 pub mod fit;
 pub mod inject;
 pub mod monitor;
+pub mod simulate;

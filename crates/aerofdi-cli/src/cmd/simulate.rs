@@ -1,0 +1,53 @@
+//! `aerofdi simulate`: the built-in data set of simulated light-aircraft flights.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use aerofdi_sim::{DatasetOptions, DatasetSummary, Role, write_dataset};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Folder for the flight CSV files and `p92.toml`.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed of every random choice; the same seed gives byte-identical files.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Number of flights.
+    #[arg(long, default_value_t = 9)]
+    pub flights: usize,
+    /// How many of them, from the first, are training flights.
+    #[arg(long, default_value_t = 5)]
+    pub train: usize,
+}
+
+pub fn run(args: Args) -> anyhow::Result<DatasetSummary> {
+    let options = DatasetOptions {
+        seed: args.seed,
+        flights: args.flights,
+        train: args.train,
+        ..DatasetOptions::default()
+    };
+    let started = Instant::now();
+    let summary = write_dataset(&args.out, &options)?;
+    let seconds = started.elapsed().as_secs_f64();
+    let flown: f64 = summary.files.iter().map(|f| f.duration_s).sum();
+    for f in &summary.files {
+        println!(
+            "{} ({}, {} samples, {:.1} min)",
+            f.path.display(),
+            f.role.as_str(),
+            f.samples,
+            f.duration_s / 60.0
+        );
+    }
+    println!("configuration: {}", summary.config.display());
+    println!(
+        "{:.1} h of flight ({:.0} min training, {:.0} min validation) simulated in {seconds:.1} s, {:.0}x real time",
+        flown / 3600.0,
+        summary.total_duration_s(Role::Train) / 60.0,
+        summary.total_duration_s(Role::Validate) / 60.0,
+        flown / seconds.max(1e-9)
+    );
+    Ok(summary)
+}
