@@ -1,1 +1,227 @@
-fn main() {}
+//! Time per sample of each method with its Bayesian bank, of all four together, and of
+//! `Monitor::step`, at n = 12 (m = 8) and n = 14 (m = 6). One iteration = one raw sample.
+//!
+//! `cargo bench -p aerofdi-core`
+//!
+//! Time is the benchmark thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: the
+//! machines this runs on are shared, and wall time would also count other processes' turns.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use std::hint::black_box;
+
+use aerofdi_core::{
+    BeliefBank, Calibration, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, DetectorConfig, Frame,
+    Method, Model, Monitor, MonitorConfig, Scaling,
+};
+use common::{Rng, TestModel, random_model};
+use criterion::measurement::{Measurement, ValueFormatter};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+
+/// Thread CPU time in nanoseconds.
+struct ThreadCpuTime;
+
+fn thread_cpu_ns() -> u64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `ts` is a valid, writable timespec and the clock id is a constant Linux supports.
+    let rc = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    assert_eq!(rc, 0, "clock_gettime(CLOCK_THREAD_CPUTIME_ID) failed");
+    ts.tv_sec as u64 * 1_000_000_000 + ts.tv_nsec as u64
+}
+
+impl Measurement for ThreadCpuTime {
+    type Intermediate = u64;
+    type Value = u64;
+
+    fn start(&self) -> u64 {
+        thread_cpu_ns()
+    }
+
+    fn end(&self, start: u64) -> u64 {
+        thread_cpu_ns().saturating_sub(start)
+    }
+
+    fn add(&self, a: &u64, b: &u64) -> u64 {
+        a + b
+    }
+
+    fn zero(&self) -> u64 {
+        0
+    }
+
+    fn to_f64(&self, value: &u64) -> f64 {
+        *value as f64
+    }
+
+    fn formatter(&self) -> &dyn ValueFormatter {
+        &NanosFormatter
+    }
+}
+
+struct NanosFormatter;
+
+impl ValueFormatter for NanosFormatter {
+    fn scale_values(&self, typical: f64, values: &mut [f64]) -> &'static str {
+        let (factor, unit) = if typical < 1e3 {
+            (1.0, "ns")
+        } else if typical < 1e6 {
+            (1e-3, "µs")
+        } else {
+            (1e-6, "ms")
+        };
+        values.iter_mut().for_each(|v| *v *= factor);
+        unit
+    }
+
+    fn scale_throughputs(&self, _: f64, _: &Throughput, _: &mut [f64]) -> &'static str {
+        "(no throughput)"
+    }
+
+    fn scale_for_machines(&self, _: &mut [f64]) -> &'static str {
+        "ns"
+    }
+}
+
+const SAMPLES: usize = 512;
+
+/// Raw samples: noisy, with a step fault on sensor 1 in the second half.
+fn samples(t: &TestModel) -> Vec<(Vec<f64>, Vec<f64>)> {
+    let mut rng = Rng::new(5);
+    (0..SAMPLES)
+        .map(|k| {
+            let mut zx: Vec<f64> = (0..t.n).map(|_| rng.uniform(-0.1, 0.1)).collect();
+            let zu: Vec<f64> = (0..t.m).map(|_| rng.uniform(-2.0, 2.0)).collect();
+            if k >= SAMPLES / 2 {
+                zx[1] += 3.0;
+            }
+            (t.raw_x(&zx), t.raw_u(&zu))
+        })
+        .collect()
+}
+
+fn calibrate(
+    model: &Model<'_>,
+    frame: &mut Frame<'_>,
+    data: &[(Vec<f64>, Vec<f64>)],
+    method: Method,
+) -> Vec<f64> {
+    let mut mean = vec![0.0; model.n()];
+    let mut errors = vec![0.0; model.n()];
+    let healthy = &data[..SAMPLES / 2];
+    for (x, u) in healthy {
+        model.load(frame, x, u).unwrap();
+        model.isolate(method, frame, &mut errors).unwrap();
+        mean.iter_mut()
+            .zip(&errors)
+            .for_each(|(m, e)| *m += e / healthy.len() as f64);
+    }
+    mean
+}
+
+fn scaling<'a>(method: Method, pr: &'a [f64], tr: &'a [f64]) -> Scaling<'a> {
+    match method {
+        Method::MahaPr => Scaling::ByMean(pr),
+        Method::MahaTr => Scaling::ByMean(tr),
+        Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
+    }
+}
+
+fn bench(c: &mut Criterion<ThreadCpuTime>) {
+    for (n, m) in [(12, 8), (14, 6)] {
+        let t = random_model(n, m, 2021);
+        let data = samples(&t);
+        let mut model_buf = vec![0.0; Model::storage_len(n, m)];
+        let mut frame_buf = vec![0.0; Frame::len(n, m)];
+        let model = Model::new(&t.view(), &mut model_buf).unwrap();
+        let mut frame = Frame::new(n, m, &mut frame_buf).unwrap();
+        let pr = calibrate(&model, &mut frame, &data, Method::MahaPr);
+        let tr = calibrate(&model, &mut frame, &data, Method::MahaTr);
+        let mut errors = vec![0.0; n];
+        let mut bank_bufs = vec![vec![0.0; n]; 4];
+        let mut banks: Vec<BeliefBank<'_>> = bank_bufs
+            .iter_mut()
+            .map(|b| BeliefBank::new(b, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD).unwrap())
+            .collect();
+
+        let mut group = c.benchmark_group(format!("n{n}_m{m}"));
+        for method in Method::ALL {
+            let bank = &mut banks[method.index()];
+            let mut k = 0;
+            group.bench_function(format!("{method}+bank"), |b| {
+                b.iter(|| {
+                    let (x, u) = &data[k % SAMPLES];
+                    k += 1;
+                    model.load(&mut frame, black_box(x), black_box(u)).unwrap();
+                    if model
+                        .isolate(method, &frame, &mut errors)
+                        .unwrap()
+                        .is_some()
+                    {
+                        bank.update(&errors, scaling(method, &pr, &tr)).unwrap();
+                    }
+                    black_box(bank.declared())
+                })
+            });
+        }
+        let mut k = 0;
+        group.bench_function("all-four+banks", |b| {
+            b.iter(|| {
+                let (x, u) = &data[k % SAMPLES];
+                k += 1;
+                model.load(&mut frame, black_box(x), black_box(u)).unwrap();
+                for method in Method::ALL {
+                    let bank = &mut banks[method.index()];
+                    if model
+                        .isolate(method, &frame, &mut errors)
+                        .unwrap()
+                        .is_some()
+                    {
+                        bank.update(&errors, scaling(method, &pr, &tr)).unwrap();
+                    }
+                }
+                black_box(banks[0].declared())
+            })
+        });
+
+        let cal = Calibration {
+            mean_distance_maha_pr: &pr,
+            mean_distance_maha_tr: &tr,
+        };
+        let detector = DetectorConfig {
+            threshold: 2.0 * n as f64,
+            persistence: 3,
+            window: 5,
+        };
+        let mut monitor_buf = vec![0.0; Monitor::storage_len(n, m)];
+        let mut monitor = Monitor::new(
+            &t.view(),
+            &cal,
+            MonitorConfig::new(Method::MahaPr, detector),
+            &mut monitor_buf,
+        )
+        .unwrap();
+        let mut k = 0;
+        group.bench_function("monitor-step", |b| {
+            b.iter(|| {
+                let (x, u) = &data[k % SAMPLES];
+                k += 1;
+                if k % SAMPLES == 0 {
+                    monitor.reset();
+                }
+                black_box(monitor.step(black_box(x), black_box(u)).unwrap())
+            })
+        });
+        group.finish();
+    }
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadCpuTime);
+    targets = bench
+}
+criterion_main!(benches);

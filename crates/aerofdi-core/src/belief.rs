@@ -71,7 +71,7 @@ impl<'s> BeliefBank<'s> {
         }
         let bound = logit(1.0 - BELIEF_FLOOR);
         // Eq 43: p(F_i) = 1/n, so ℓ = ln((1/n) / (1 − 1/n)) = −ln(n − 1).
-        let prior = (-libm::log((n - 1) as f64)).clamp(-bound, bound);
+        let prior = (-libm::log((n - 1) as f64)).max(-bound);
         let mut bank = BeliefBank {
             log_odds: storage,
             alpha,
@@ -101,36 +101,32 @@ impl<'s> BeliefBank<'s> {
     pub fn update(&mut self, errors: &[f64], scaling: Scaling<'_>) -> Result<bool, Error> {
         let n = self.n();
         check_len("errors", errors, n)?;
-        let divisor = match scaling {
-            Scaling::None => 1.0,
+        let (alpha, bound) = (self.alpha, self.bound);
+        // ℓ ← ℓ − α(ẽ − 1/ẽ) = ℓ + α(1/ẽ − ẽ), branch-free so that it vectorises. `|ẽ|` maps
+        // −0 to +0; ẽ = 0 gives +∞ and ẽ = ∞ gives −∞, both clamped to the bounds; NaN or
+        // negative ẽ keeps the old value.
+        let filter = |l: &mut f64, e: f64, scale: f64| {
+            let scaled = e / scale;
+            let s = scaled.abs();
+            let next = (*l + alpha * (1.0 / s - s)).max(-bound).min(bound);
+            *l = if scaled >= 0.0 { next } else { *l };
+        };
+        let log_odds = self.log_odds.iter_mut().zip(errors);
+        match scaling {
+            Scaling::None => log_odds.for_each(|(l, &e)| filter(l, e, 1.0)),
             Scaling::ByMean(means) => {
                 check_len("mean distances", means, n)?;
-                1.0
+                log_odds
+                    .zip(means)
+                    .for_each(|((l, &e), &m)| filter(l, e, m));
             }
             Scaling::BySecondSmallest => {
                 let e2 = second_smallest(errors);
                 if !(e2 > 0.0 && e2.is_finite()) {
                     return Ok(false);
                 }
-                e2
+                log_odds.for_each(|(l, &e)| filter(l, e, e2));
             }
-        };
-        for (i, (l, &e)) in self.log_odds.iter_mut().zip(errors).enumerate() {
-            let scale = match scaling {
-                Scaling::ByMean(means) => means.get(i).copied().unwrap_or(f64::NAN),
-                Scaling::None | Scaling::BySecondSmallest => divisor,
-            };
-            let scaled = e / scale;
-            if scaled.is_nan() || scaled < 0.0 {
-                continue;
-            }
-            // ℓ ← ℓ − α(ẽ − 1/ẽ) = ℓ + α(1/ẽ − ẽ); ẽ = 0 (either sign of zero) means +∞.
-            let step = if scaled == 0.0 {
-                f64::INFINITY
-            } else {
-                self.alpha * (1.0 / scaled - scaled)
-            };
-            *l = (*l + step).clamp(-self.bound, self.bound);
         }
         if self.declared.is_none() {
             let mut best: Option<(usize, f64)> = None;
@@ -164,6 +160,7 @@ impl<'s> BeliefBank<'s> {
     }
 
     fn to_belief(&self, l: f64) -> f64 {
+        // Constant, ordered bounds: `clamp` cannot panic.
         (1.0 / (1.0 + libm::exp(-l))).clamp(BELIEF_FLOOR, 1.0 - BELIEF_FLOOR)
     }
 }

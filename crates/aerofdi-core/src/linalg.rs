@@ -1,16 +1,31 @@
 //! Dense kernels on row-major `f64` slices: dot products, matrix–vector products and a small
 //! Cholesky factorisation with its triangular solves.
 //!
-//! The Cholesky factorisation is hand-written because nalgebra's dynamically sized
-//! decompositions need `alloc`; it runs once, at model load time (O(n³)), to precompute
-//! `S_r⁻¹ w̄_j`. Per sample only the forward substitution `L y = r` (O(n²/2)) is used, for
-//! `rᵀ S_r⁻¹ r = ‖y‖²`. All loops run over `zip`/`chunks_exact`, so no index can go out of
+//! The Cholesky factorisation `S_r = L Lᵀ` and the inverse `L⁻¹` are hand-written because
+//! nalgebra's dynamically sized decompositions need `alloc`; they run once, at model load time
+//! (O(n³)), to precompute `S_r⁻¹ w̄_j = L⁻ᵀ L⁻¹ w̄_j`. Per sample only `y = L⁻¹ r` (a triangular
+//! matrix–vector product, O(n²/2)) is used, for `rᵀ S_r⁻¹ r = ‖y‖²`. All loops run over `zip`/`chunks_exact`, so no index can go out of
 //! bounds whatever the lengths; callers validate the lengths beforehand.
 
-/// `aᵀ b` over the common length.
+/// `aᵀ b` over the common length. Four independent partial sums (a fixed order, so results
+/// are deterministic) keep the additions off a single latency chain.
 #[inline]
 pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).fold(0.0, |acc, (x, y)| acc + x * y)
+    let len = a.len().min(b.len());
+    let (a, b) = (&a[..len], &b[..len]);
+    let (a4, b4) = (a.chunks_exact(4), b.chunks_exact(4));
+    let tail = a4
+        .remainder()
+        .iter()
+        .zip(b4.remainder())
+        .fold(0.0, |acc, (x, y)| acc + x * y);
+    let mut s = [0.0; 4];
+    for (x, y) in a4.zip(b4) {
+        for ((s, x), y) in s.iter_mut().zip(x).zip(y) {
+            *s += x * y;
+        }
+    }
+    ((s[0] + s[1]) + (s[2] + s[3])) + tail
 }
 
 /// `out = A x` for a row-major `A` with `x.len()` columns.
@@ -72,37 +87,53 @@ pub(crate) fn cholesky(s: &[f64], n: usize, l: &mut [f64]) -> bool {
     true
 }
 
-/// Solves `L y = b` in place (`b` becomes `y`) for the lower factor from [`cholesky`].
-#[inline]
-pub(crate) fn forward_solve(l: &[f64], b: &mut [f64]) {
-    let n = b.len();
+/// `out = L⁻¹` for a lower-triangular `L` with a nonzero diagonal (row-major n×n; `out` is
+/// lower-triangular too). Row by row: `X_ii = 1/L_ii`, `X_ij = −(Σ_{j≤k<i} L_ik X_kj) / L_ii`.
+pub(crate) fn invert_lower(l: &[f64], n: usize, out: &mut [f64]) {
+    out.fill(0.0);
     if n == 0 {
         return;
     }
-    for (i, row) in l.chunks_exact(n).enumerate().take(n) {
-        let (solved, rest) = b.split_at_mut(i);
-        if let Some(bi) = rest.first_mut() {
-            *bi = (*bi - dot(&row[..i], solved)) / row[i];
+    for (i, l_row) in l.chunks_exact(n).enumerate().take(n) {
+        let (done, rest) = out.split_at_mut(i * n);
+        let Some(row) = rest.get_mut(..n) else {
+            return;
+        };
+        let inv_diag = 1.0 / l_row[i];
+        for j in 0..i {
+            let mut acc = 0.0;
+            for (k, x_row) in done.chunks_exact(n).enumerate().skip(j) {
+                acc += l_row[k] * x_row[j];
+            }
+            row[j] = -acc * inv_diag;
         }
+        row[i] = inv_diag;
     }
 }
 
-/// Solves `Lᵀ x = y` in place (`y` becomes `x`) for the lower factor from [`cholesky`].
-pub(crate) fn backward_solve_transposed(l: &[f64], y: &mut [f64]) {
-    let n = y.len();
+/// `out = A x` for a lower-triangular row-major `A` (n×n, n = `x.len()`): only the lower
+/// triangle is read, and the rows are independent (no substitution chain).
+#[inline]
+pub(crate) fn lower_mat_vec(a: &[f64], x: &[f64], out: &mut [f64]) {
+    let n = x.len();
     if n == 0 {
         return;
     }
-    for i in (0..n).rev() {
-        // x_i = (y_i − Σ_{k>i} L[k][i] x_k) / L[i][i]
-        let mut acc = 0.0;
-        for (k, xk) in y.iter().enumerate().skip(i + 1) {
-            if let Some(&lki) = l.get(k * n + i) {
-                acc += lki * xk;
-            }
-        }
-        if let (Some(&lii), Some(yi)) = (l.get(i * n + i), y.get_mut(i)) {
-            *yi = (*yi - acc) / lii;
+    for (i, (o, row)) in out.iter_mut().zip(a.chunks_exact(n)).enumerate() {
+        *o = dot(&row[..=i], &x[..=i]);
+    }
+}
+
+/// `out = Aᵀ x` for a lower-triangular row-major `A` (n×n, n = `x.len()`).
+pub(crate) fn lower_transposed_mat_vec(a: &[f64], x: &[f64], out: &mut [f64]) {
+    out.fill(0.0);
+    let n = x.len();
+    if n == 0 {
+        return;
+    }
+    for (i, (row, xi)) in a.chunks_exact(n).zip(x).enumerate() {
+        for (o, aij) in out.iter_mut().zip(&row[..=i]) {
+            *o += aij * xi;
         }
     }
 }

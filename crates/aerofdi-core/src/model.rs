@@ -3,7 +3,7 @@
 
 use crate::Error;
 use crate::error::{check_finite, check_len};
-use crate::linalg::{backward_solve_transposed, cholesky, dot, forward_solve};
+use crate::linalg::{cholesky, dot, invert_lower, lower_mat_vec, lower_transposed_mat_vec};
 
 /// Largest accepted `|W_t S_r W_tᵀ − I|` entry (eq 30), checked when a model is prepared.
 pub const WHITENING_TOLERANCE: f64 = 1e-6;
@@ -108,8 +108,8 @@ pub struct Model<'s> {
     pub(crate) w: &'s [f64],
     pub(crate) wu: &'s [f64],
     pub(crate) w_t: &'s [f64],
-    /// Lower Cholesky factor of `S_r`, row-major.
-    pub(crate) chol: &'s [f64],
+    /// `L⁻¹` (lower-triangular, row-major) with `S_r = L Lᵀ`.
+    pub(crate) chol_inv: &'s [f64],
     /// Row `j` is `w̄_j = w_j / ‖w_j‖`.
     pub(crate) wbar: &'s [f64],
     /// `‖w_j‖`.
@@ -158,7 +158,7 @@ impl<'s> Model<'s> {
         let w = take(&mut rest, nn);
         let wu = take(&mut rest, n * m);
         let w_t = take(&mut rest, nn);
-        let chol = take(&mut rest, nn);
+        let chol_inv = take(&mut rest, nn);
         let wbar = take(&mut rest, nn);
         let w_norm = take(&mut rest, n);
         let sinv_wbar = take(&mut rest, nn);
@@ -184,18 +184,18 @@ impl<'s> Model<'s> {
             });
         }
 
-        if !cholesky(view.s_r, n, chol) {
+        // S_r = L Lᵀ, with L in `wrho_bar`, which is scratch until W_ρ is written at the end.
+        if !cholesky(view.s_r, n, wrho_bar) {
             return Err(Error::NotPositiveDefinite);
         }
-
-        // Eq 30: W_t S_r W_tᵀ = I. `wrho_bar` is free scratch until W_ρ is written below.
-        for (t_row, wt_row) in wrho_bar.chunks_exact_mut(n).zip(w_t.chunks_exact(n)) {
+        // Eq 30: W_t S_r W_tᵀ = I, with W_t S_r in `sinv_wbar` (scratch until filled below).
+        for (t_row, wt_row) in sinv_wbar.chunks_exact_mut(n).zip(w_t.chunks_exact(n)) {
             for (k, t) in t_row.iter_mut().enumerate() {
                 // (W_t S_r)[i][k] = Σ_l W_t[i][l] S_r[l][k]; S_r symmetric, so use row k.
                 *t = dot(wt_row, &view.s_r[k * n..(k + 1) * n]);
             }
         }
-        for (i, t_row) in wrho_bar.chunks_exact(n).enumerate() {
+        for (i, t_row) in sinv_wbar.chunks_exact(n).enumerate() {
             for (j, wt_row) in w_t.chunks_exact(n).enumerate() {
                 let target = if i == j { 1.0 } else { 0.0 };
                 let deviation = (dot(t_row, wt_row) - target).abs();
@@ -204,8 +204,11 @@ impl<'s> Model<'s> {
                 }
             }
         }
+        invert_lower(wrho_bar, n, chol_inv);
 
-        // Columns of W, normalised (stored as rows), and S_r⁻¹ w̄_j by two triangular solves.
+        // Columns of W, normalised (stored as rows), and S_r⁻¹ w̄_j = L⁻ᵀ (L⁻¹ w̄_j); the first
+        // row of the scratch (L is no longer needed) holds L⁻¹ w̄_j.
+        let tmp = &mut wrho_bar[..n];
         for j in 0..n {
             let row = &mut wbar[j * n..(j + 1) * n];
             for (i, v) in row.iter_mut().enumerate() {
@@ -217,11 +220,9 @@ impl<'s> Model<'s> {
             }
             row.iter_mut().for_each(|v| *v /= norm);
             w_norm[j] = norm;
-            let srow = &mut sinv_wbar[j * n..(j + 1) * n];
-            srow.copy_from_slice(row);
-            forward_solve(chol, srow);
-            backward_solve_transposed(chol, srow);
-            wbar_sinv_wbar[j] = dot(row, srow);
+            lower_mat_vec(chol_inv, row, tmp);
+            lower_transposed_mat_vec(chol_inv, tmp, &mut sinv_wbar[j * n..(j + 1) * n]);
+            wbar_sinv_wbar[j] = dot(tmp, tmp);
         }
 
         // Columns of W_ρ = W_t W (eq 26), normalised, stored as rows.
@@ -250,7 +251,7 @@ impl<'s> Model<'s> {
             w,
             wu,
             w_t,
-            chol,
+            chol_inv,
             wbar,
             w_norm,
             sinv_wbar,

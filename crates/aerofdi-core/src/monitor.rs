@@ -198,14 +198,13 @@ impl<'s> Monitor<'s> {
             self.start();
         }
         let chosen = self.config.method;
-        // The chosen method runs last so that `errors` holds its errors for the bank.
-        for method in Method::ALL
-            .into_iter()
-            .filter(|&m| m != chosen)
-            .chain([chosen])
-        {
-            diagnosis.isolations[method.index()] =
-                self.model.isolate(method, &self.frame, self.errors)?;
+        // Only the chosen method's errors feed the bank; the others need no square roots.
+        for method in Method::ALL {
+            diagnosis.isolations[method.index()] = if method == chosen {
+                self.model.isolate(method, &self.frame, self.errors)?
+            } else {
+                self.model.isolation(method, &self.frame)?
+            };
         }
         if self.active && diagnosis.isolation(chosen).is_some() {
             let scaling = match chosen {

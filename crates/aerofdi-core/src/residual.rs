@@ -2,7 +2,7 @@
 //! the transformed residual `ρ = W_t r` (eq 25), computed into a caller-owned [`Frame`].
 
 use crate::error::check_len;
-use crate::linalg::{dot, forward_solve, mat_vec, mat_vec_sub};
+use crate::linalg::{dot, lower_mat_vec, mat_vec, mat_vec_sub};
 use crate::{Error, Model};
 
 /// Whether a loaded sample can be used.
@@ -154,8 +154,7 @@ impl Model<'_> {
 
     fn finish(&self, frame: &mut Frame<'_>) -> Validity {
         mat_vec(self.w_t, frame.r, frame.rho);
-        frame.y.copy_from_slice(frame.r);
-        forward_solve(self.chol, frame.y);
+        lower_mat_vec(self.chol_inv, frame.r, frame.y);
         frame.r_norm2 = dot(frame.r, frame.r);
         frame.rho_norm2 = dot(frame.rho, frame.rho);
         frame.r_maha2 = dot(frame.y, frame.y);

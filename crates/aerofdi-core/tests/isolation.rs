@@ -38,6 +38,8 @@ fn isolate_all(
         let iso = model
             .isolate(method, frame, &mut errors)
             .expect("sizes match");
+        // The path without errors gives the same isolation.
+        assert_eq!(model.isolation(method, frame).unwrap(), iso, "{method}");
         (iso, errors)
     })
 }

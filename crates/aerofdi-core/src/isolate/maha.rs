@@ -10,7 +10,11 @@ use crate::{Frame, Model};
 /// `g_jᵀ S_r⁻¹ g_j = r̄ᵀ S_r⁻¹ r̄ ∓ 2 w̄_jᵀ S_r⁻¹ r̄ + q_j` (eq 14), whose smaller sign is
 /// `r̄ᵀ S_r⁻¹ r̄ − 2 |w̄_jᵀ S_r⁻¹ r̄| + q_j`. `r̄ᵀ S_r⁻¹ r̄ = ‖L⁻¹ r‖² / ‖r‖²` comes with the
 /// frame, so the whole sample costs O(n²) instead of the O(n³) of Table 1.
-pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) -> Option<usize> {
+pub(super) fn primary(
+    model: &Model<'_>,
+    frame: &Frame<'_>,
+    errors: Option<&mut [f64]>,
+) -> Option<usize> {
     let r_norm2 = frame.r_norm2;
     if !(r_norm2 > 0.0 && r_norm2.is_finite()) {
         return None;
@@ -18,17 +22,15 @@ pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) 
     let inv_norm = 1.0 / libm::sqrt(r_norm2);
     let quad = frame.r_maha2 / r_norm2;
     let r = frame.residual();
+    let mut errors = errors;
     let mut best: Option<(usize, f64)> = None;
     let rows = model.sinv_wbar.chunks_exact(model.n);
-    for (j, ((e, sinv_w), q)) in errors
-        .iter_mut()
-        .zip(rows)
-        .zip(model.wbar_sinv_wbar)
-        .enumerate()
-    {
+    for (j, (sinv_w, q)) in rows.zip(model.wbar_sinv_wbar).enumerate() {
         let cross = dot(sinv_w, r) * inv_norm;
         let e2 = quad + q - 2.0 * cross.abs();
-        *e = libm::sqrt(e2.max(0.0));
+        if let Some(e) = errors.as_deref_mut().and_then(|e| e.get_mut(j)) {
+            *e = libm::sqrt(e2.max(0.0));
+        }
         if best.is_none_or(|(_, b)| e2 < b) {
             best = Some((j, e2));
         }
@@ -41,7 +43,7 @@ pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) 
 pub(super) fn transformed(
     model: &Model<'_>,
     frame: &Frame<'_>,
-    errors: &mut [f64],
+    errors: Option<&mut [f64]>,
 ) -> Option<usize> {
     let rho_norm2 = frame.rho_norm2;
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {

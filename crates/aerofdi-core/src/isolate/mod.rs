@@ -46,21 +46,19 @@ pub struct Isolation {
 }
 
 /// `argmax_j |p_j|` over `p_j = rows_jᵀ v` (strictly greater wins, so the lowest index on ties),
-/// calling `error(p_j)` to fill `errors[j]` on the way.
+/// filling `errors[j] = error(p_j)` on the way if `errors` is given.
 fn best_projection(
     rows: &[f64],
     v: &[f64],
-    errors: &mut [f64],
+    mut errors: Option<&mut [f64]>,
     error: impl Fn(f64) -> f64,
 ) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
-    for (j, (e, row)) in errors
-        .iter_mut()
-        .zip(rows.chunks_exact(v.len()))
-        .enumerate()
-    {
+    for (j, row) in rows.chunks_exact(v.len()).enumerate() {
         let p = dot(row, v);
-        *e = error(p);
+        if let Some(e) = errors.as_deref_mut().and_then(|e| e.get_mut(j)) {
+            *e = error(p);
+        }
         let key = p.abs();
         if best.is_none_or(|(_, b)| key > b) {
             best = Some((j, key));
@@ -78,8 +76,27 @@ impl Model<'_> {
         frame: &Frame<'_>,
         errors: &mut [f64],
     ) -> Result<Option<Isolation>, Error> {
-        self.check_frame(frame)?;
         check_len("errors", errors, self.n)?;
+        let isolation = self.run(method, frame, Some(&mut *errors))?;
+        if isolation.is_none() {
+            errors.fill(f64::NAN);
+        }
+        Ok(isolation)
+    }
+
+    /// [`Model::isolate`] without the per-sensor errors: only `i_F` and `Â`, which saves the n
+    /// square roots (all that a campaign counting correct isolations needs).
+    pub fn isolation(&self, method: Method, frame: &Frame<'_>) -> Result<Option<Isolation>, Error> {
+        self.run(method, frame, None)
+    }
+
+    fn run(
+        &self,
+        method: Method,
+        frame: &Frame<'_>,
+        errors: Option<&mut [f64]>,
+    ) -> Result<Option<Isolation>, Error> {
+        self.check_frame(frame)?;
         let sensor = match (frame.validity, method) {
             (Validity::NonFinite, _) => None,
             (Validity::Finite, Method::MahaPr) => maha::primary(self, frame, errors),
@@ -87,11 +104,7 @@ impl Model<'_> {
             (Validity::Finite, Method::RbePr) => rbe::primary(self, frame, errors),
             (Validity::Finite, Method::RbeTr) => rbe::transformed(self, frame, errors),
         };
-        let isolation = sensor.and_then(|i| self.isolation(method, frame, i));
-        if isolation.is_none() {
-            errors.fill(f64::NAN);
-        }
-        Ok(isolation)
+        Ok(sensor.and_then(|i| self.estimate(method, frame, i)))
     }
 
     /// The amplitude estimate that `method` gives for `sensor` on the sample in `frame`
@@ -101,10 +114,10 @@ impl Model<'_> {
         if frame.n != self.n || frame.validity != Validity::Finite {
             return None;
         }
-        self.isolation(method, frame, sensor)
+        self.estimate(method, frame, sensor)
     }
 
-    fn isolation(&self, method: Method, frame: &Frame<'_>, sensor: usize) -> Option<Isolation> {
+    fn estimate(&self, method: Method, frame: &Frame<'_>, sensor: usize) -> Option<Isolation> {
         let n = self.n;
         let row = sensor.checked_mul(n)?..sensor.checked_add(1)?.checked_mul(n)?;
         let a = match method {

@@ -6,7 +6,11 @@ use crate::{Frame, Model};
 
 /// RBE-Pr. With `p_i = w̄_iᵀ r`, `f̂_i = p_i / ‖w_i‖` (eq 21) and the reconstruction error is
 /// `e_i = √max(0, ‖r‖² − p_i²)` (eq 20), so `i_F = argmax_i |p_i|` (eq 22).
-pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) -> Option<usize> {
+pub(super) fn primary(
+    model: &Model<'_>,
+    frame: &Frame<'_>,
+    errors: Option<&mut [f64]>,
+) -> Option<usize> {
     let r_norm2 = frame.r_norm2;
     if !(r_norm2 > 0.0 && r_norm2.is_finite()) {
         return None;
@@ -20,7 +24,7 @@ pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) 
 pub(super) fn transformed(
     model: &Model<'_>,
     frame: &Frame<'_>,
-    errors: &mut [f64],
+    errors: Option<&mut [f64]>,
 ) -> Option<usize> {
     let rho_norm2 = frame.rho_norm2;
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
