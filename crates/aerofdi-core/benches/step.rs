@@ -141,6 +141,7 @@ fn bench(c: &mut Criterion<ThreadCpuTime>) {
         let pr = calibrate(&model, &mut frame, &data, Method::MahaPr);
         let tr = calibrate(&model, &mut frame, &data, Method::MahaTr);
         let mut errors = vec![0.0; n];
+        let mut errors4 = vec![0.0; 4 * n];
         let mut bank_bufs = vec![vec![0.0; n]; 4];
         let mut banks: Vec<BeliefBank<'_>> = bank_bufs
             .iter_mut()
@@ -173,14 +174,11 @@ fn bench(c: &mut Criterion<ThreadCpuTime>) {
                 let (x, u) = &data[k % SAMPLES];
                 k += 1;
                 model.load(&mut frame, black_box(x), black_box(u)).unwrap();
-                for method in Method::ALL {
-                    let bank = &mut banks[method.index()];
-                    if model
-                        .isolate(method, &frame, &mut errors)
-                        .unwrap()
-                        .is_some()
-                    {
-                        bank.update(&errors, scaling(method, &pr, &tr)).unwrap();
+                let isolations = model.isolate_all(&frame, &mut errors4).unwrap();
+                for (method, errors) in Method::ALL.into_iter().zip(errors4.chunks_exact(n)) {
+                    if isolations[method.index()].is_some() {
+                        let bank = &mut banks[method.index()];
+                        bank.update(errors, scaling(method, &pr, &tr)).unwrap();
                     }
                 }
                 black_box(banks[0].declared())

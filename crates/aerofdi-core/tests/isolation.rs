@@ -28,12 +28,13 @@ impl Prepared {
     }
 }
 
+/// Every method through `isolate`, checked against `isolation` and `isolate_all`.
 fn isolate_all(
     model: &Model<'_>,
     frame: &Frame<'_>,
     n: usize,
 ) -> [(Option<Isolation>, Vec<f64>); 4] {
-    Method::ALL.map(|method| {
+    let each = Method::ALL.map(|method| {
         let mut errors = vec![0.0; n];
         let iso = model
             .isolate(method, frame, &mut errors)
@@ -41,7 +42,24 @@ fn isolate_all(
         // The path without errors gives the same isolation.
         assert_eq!(model.isolation(method, frame).unwrap(), iso, "{method}");
         (iso, errors)
-    })
+    });
+    // All four at once: bit for bit the same (NaN where there is no isolation).
+    let mut errors = vec![0.0; 4 * n];
+    let all = model.isolate_all(frame, &mut errors).unwrap();
+    for (k, (iso, e)) in each.iter().enumerate() {
+        assert_eq!(all[k], *iso);
+        let same = e
+            .iter()
+            .zip(&errors[k * n..(k + 1) * n])
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(
+            same,
+            "{}: {e:?} vs {:?}",
+            Method::ALL[k],
+            &errors[k * n..(k + 1) * n]
+        );
+    }
+    each
 }
 
 fn assert_rel(a: f64, b: f64, tol: f64) {
@@ -311,6 +329,7 @@ fn wrong_lengths_are_errors() {
     assert!(model.load(&mut frame, &t.mean_x, &[0.0; 3]).is_err());
     assert!(model.load_residual(&mut frame, &[0.0; 5]).is_err());
     model.load(&mut frame, &t.mean_x, &t.mean_u).unwrap();
+    assert!(model.isolate_all(&frame, &mut [0.0; 15]).is_err());
     assert!(
         model
             .isolate(Method::MahaPr, &frame, &mut [0.0; 3])

@@ -2,7 +2,7 @@
 //! Euclidean distance on transformed residuals (§4.1, eq 32–34).
 
 use super::best_projection;
-use crate::linalg::dot;
+use crate::linalg::for_each_row_dot;
 use crate::{Frame, Model};
 
 /// Maha-Pr. With `r̄ = r/‖r‖`, precomputed `S_r⁻¹ w̄_j` and `q_j = w̄_jᵀ S_r⁻¹ w̄_j`, the columns
@@ -24,18 +24,27 @@ pub(super) fn primary(
     let r = frame.residual();
     let mut errors = errors;
     let mut best: Option<(usize, f64)> = None;
-    let rows = model.sinv_wbar.chunks_exact(model.n);
-    for (j, (sinv_w, q)) in rows.zip(model.wbar_sinv_wbar).enumerate() {
-        let cross = dot(sinv_w, r) * inv_norm;
-        let e2 = quad + q - 2.0 * cross.abs();
+    let q = model.wbar_sinv_wbar;
+    for_each_row_dot(model.sinv_wbar, r, |j, dot_j| {
+        let cross = dot_j * inv_norm;
+        let e2 = quad + q.get(j).copied().unwrap_or(f64::NAN) - 2.0 * cross.abs();
         if let Some(e) = errors.as_deref_mut().and_then(|e| e.get_mut(j)) {
-            *e = libm::sqrt(e2.max(0.0));
+            *e = e2;
         }
         if best.is_none_or(|(_, b)| e2 < b) {
             best = Some((j, e2));
         }
+    });
+    // Square roots in a second pass, as in `best_projection`.
+    if let Some(errors) = errors {
+        errors.iter_mut().for_each(|e| *e = libm::sqrt(e.max(0.0)));
     }
     best.map(|(j, _)| j)
+}
+
+/// The smaller Maha-Tr distance of sensor j, `√max(0, 2 − 2|t_j|/‖ρ‖)`, from `t_j = w̄_ρjᵀ ρ`.
+pub(super) fn transformed_error(t: f64, inv_norm: f64) -> f64 {
+    libm::sqrt((2.0 - 2.0 * t.abs() * inv_norm).max(0.0))
 }
 
 /// Maha-Tr. `‖ρ̄ ∓ w̄_ρj‖² = 2 ∓ 2 t_j/‖ρ‖` with `t_j = w̄_ρjᵀ ρ` (eq 32–33); the smaller sign is
@@ -43,14 +52,18 @@ pub(super) fn primary(
 pub(super) fn transformed(
     model: &Model<'_>,
     frame: &Frame<'_>,
-    errors: Option<&mut [f64]>,
+    mut errors: Option<&mut [f64]>,
 ) -> Option<usize> {
     let rho_norm2 = frame.rho_norm2;
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
         return None;
     }
+    let sensor = best_projection(model.wrho_bar, frame.transformed(), errors.as_deref_mut());
     let inv_norm = 1.0 / libm::sqrt(rho_norm2);
-    best_projection(model.wrho_bar, frame.transformed(), errors, |t| {
-        libm::sqrt((2.0 - 2.0 * t.abs() * inv_norm).max(0.0))
-    })
+    if let Some(errors) = errors {
+        errors
+            .iter_mut()
+            .for_each(|e| *e = transformed_error(*e, inv_norm));
+    }
+    sensor
 }

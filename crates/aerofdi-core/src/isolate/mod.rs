@@ -31,7 +31,7 @@ mod maha;
 mod rbe;
 
 use crate::error::check_len;
-use crate::linalg::dot;
+use crate::linalg::{dot, for_each_row_dot};
 use crate::{Error, Frame, Method, Model, Validity};
 
 /// The outcome of isolating one sample with one method.
@@ -45,26 +45,43 @@ pub struct Isolation {
     pub amplitude_normalised: f64,
 }
 
-/// `argmax_j |p_j|` over `p_j = rows_jᵀ v` (strictly greater wins, so the lowest index on ties),
-/// filling `errors[j] = error(p_j)` on the way if `errors` is given.
-fn best_projection(
-    rows: &[f64],
-    v: &[f64],
-    mut errors: Option<&mut [f64]>,
-    error: impl Fn(f64) -> f64,
-) -> Option<usize> {
+/// `argmax_j |p_j|` over `p_j = rows_jᵀ v` (strictly greater wins, so the lowest index on ties).
+/// If `projections` is given it receives every `p_j`: callers map them to errors in a second,
+/// tight pass, where the square roots pipeline instead of stalling the dot products.
+fn best_projection(rows: &[f64], v: &[f64], mut projections: Option<&mut [f64]>) -> Option<usize> {
     let mut best: Option<(usize, f64)> = None;
-    for (j, row) in rows.chunks_exact(v.len()).enumerate() {
-        let p = dot(row, v);
-        if let Some(e) = errors.as_deref_mut().and_then(|e| e.get_mut(j)) {
-            *e = error(p);
+    for_each_row_dot(rows, v, |j, p| {
+        if let Some(slot) = projections.as_deref_mut().and_then(|e| e.get_mut(j)) {
+            *slot = p;
         }
         let key = p.abs();
         if best.is_none_or(|(_, b)| key > b) {
             best = Some((j, key));
         }
-    }
+    });
     best.map(|(j, _)| j)
+}
+
+/// Maha-Tr and RBE-Tr from one pass over `t_j = w̄_ρjᵀ ρ`: they isolate the same sensor (module
+/// docs) and differ only in how `t_j` becomes an error.
+fn transformed_both(
+    model: &Model<'_>,
+    frame: &Frame<'_>,
+    maha_errors: &mut [f64],
+    rbe_errors: &mut [f64],
+) -> Option<usize> {
+    let rho_norm2 = frame.rho_norm2;
+    if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
+        return None;
+    }
+    let sensor = best_projection(model.wrho_bar, frame.transformed(), Some(&mut *maha_errors));
+    let inv_norm = 1.0 / libm::sqrt(rho_norm2);
+    for (m, r) in maha_errors.iter_mut().zip(rbe_errors.iter_mut()) {
+        let t = *m;
+        *r = rbe::error(t, rho_norm2);
+        *m = maha::transformed_error(t, inv_norm);
+    }
+    sensor
 }
 
 impl Model<'_> {
@@ -88,6 +105,46 @@ impl Model<'_> {
     /// square roots (all that a campaign counting correct isolations needs).
     pub fn isolation(&self, method: Method, frame: &Frame<'_>) -> Result<Option<Isolation>, Error> {
         self.run(method, frame, None)
+    }
+
+    /// All four methods at once, in the order of [`Method::ALL`]: `errors` (4n) receives the
+    /// errors of method `k` in `errors[k·n..(k+1)·n]`, exactly as [`Model::isolate`] gives them.
+    /// Maha-Tr and RBE-Tr share their projections, so this is cheaper than four calls.
+    pub fn isolate_all(
+        &self,
+        frame: &Frame<'_>,
+        errors: &mut [f64],
+    ) -> Result<[Option<Isolation>; 4], Error> {
+        self.check_frame(frame)?;
+        let n = self.n;
+        check_len("errors", errors, 4 * n)?;
+        let (maha_pr, rest) = errors.split_at_mut(n);
+        let (maha_tr, rest) = rest.split_at_mut(n);
+        let (rbe_pr, rbe_tr) = rest.split_at_mut(n);
+        let sensors = if frame.validity == Validity::Finite {
+            let tr = transformed_both(self, frame, maha_tr, rbe_tr);
+            [
+                maha::primary(self, frame, Some(&mut *maha_pr)),
+                tr,
+                rbe::primary(self, frame, Some(&mut *rbe_pr)),
+                tr,
+            ]
+        } else {
+            [None; 4]
+        };
+        let mut out = [None; 4];
+        for (((method, sensor), slot), errors) in Method::ALL
+            .into_iter()
+            .zip(sensors)
+            .zip(&mut out)
+            .zip(errors.chunks_exact_mut(n))
+        {
+            *slot = sensor.and_then(|i| self.estimate(method, frame, i));
+            if slot.is_none() {
+                errors.fill(f64::NAN);
+            }
+        }
+        Ok(out)
     }
 
     fn run(

@@ -4,6 +4,12 @@
 use super::best_projection;
 use crate::{Frame, Model};
 
+/// The reconstruction error `‖v − w f̂‖ = √max(0, ‖v‖² − p²)` for the projection `p = w̄ᵀv`
+/// (eq 20 with eq 21, or eq 36 with eq 37).
+pub(super) fn error(p: f64, norm2: f64) -> f64 {
+    libm::sqrt((norm2 - p * p).max(0.0))
+}
+
 /// RBE-Pr. With `p_i = w̄_iᵀ r`, `f̂_i = p_i / ‖w_i‖` (eq 21) and the reconstruction error is
 /// `e_i = √max(0, ‖r‖² − p_i²)` (eq 20), so `i_F = argmax_i |p_i|` (eq 22).
 pub(super) fn primary(
@@ -11,13 +17,7 @@ pub(super) fn primary(
     frame: &Frame<'_>,
     errors: Option<&mut [f64]>,
 ) -> Option<usize> {
-    let r_norm2 = frame.r_norm2;
-    if !(r_norm2 > 0.0 && r_norm2.is_finite()) {
-        return None;
-    }
-    best_projection(model.wbar, frame.residual(), errors, |p| {
-        libm::sqrt((r_norm2 - p * p).max(0.0))
-    })
+    reconstruct(model.wbar, frame.residual(), frame.r_norm2, errors)
 }
 
 /// RBE-Tr. The same on `ρ` and `W_ρ` (eq 36–38), with `t_i = w̄_ρiᵀ ρ`.
@@ -26,11 +26,21 @@ pub(super) fn transformed(
     frame: &Frame<'_>,
     errors: Option<&mut [f64]>,
 ) -> Option<usize> {
-    let rho_norm2 = frame.rho_norm2;
-    if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
+    reconstruct(model.wrho_bar, frame.transformed(), frame.rho_norm2, errors)
+}
+
+fn reconstruct(
+    directions: &[f64],
+    v: &[f64],
+    norm2: f64,
+    mut errors: Option<&mut [f64]>,
+) -> Option<usize> {
+    if !(norm2 > 0.0 && norm2.is_finite()) {
         return None;
     }
-    best_projection(model.wrho_bar, frame.transformed(), errors, |t| {
-        libm::sqrt((rho_norm2 - t * t).max(0.0))
-    })
+    let sensor = best_projection(directions, v, errors.as_deref_mut());
+    if let Some(errors) = errors {
+        errors.iter_mut().for_each(|e| *e = error(*e, norm2));
+    }
+    sensor
 }
