@@ -8,7 +8,8 @@
 //! 2. [`Model::load`] → [`Frame`]: z-scoring (eq 44), primary residual `r = W x − W_u u`
 //!    (eq 6), transformed residual `ρ = W_t r` (eq 25).
 //! 3. [`Model::isolate`]: Maha-Pr, Maha-Tr, RBE-Pr, RBE-Tr ([`Method`]), each O(n²) per sample,
-//!    giving per-sensor errors, `i_F` and `Â` ([`Isolation`], de-normalised by eq 45).
+//!    giving per-sensor errors, `i_F` and `Â` ([`Isolation`], de-normalised by eq 45);
+//!    [`Model::isolation`] without the errors, [`Model::isolate_all`] all four at once.
 //! 4. [`BeliefBank`]: the Bayesian filters of §5 (eq 40–43) in log-odds.
 //! 5. [`Detector`]: `‖ρ‖²` against a threshold with M-of-N persistence.
 //! 6. [`Monitor`]: all of the above per raw sample, giving a [`Diagnosis`].

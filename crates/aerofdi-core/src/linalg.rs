@@ -1,11 +1,14 @@
 //! Dense kernels on row-major `f64` slices: dot products, matrix–vector products and a small
-//! Cholesky factorisation with its triangular solves.
+//! Cholesky factorisation with the inverse of its factor.
 //!
 //! The Cholesky factorisation `S_r = L Lᵀ` and the inverse `L⁻¹` are hand-written because
 //! nalgebra's dynamically sized decompositions need `alloc`; they run once, at model load time
 //! (O(n³)), to precompute `S_r⁻¹ w̄_j = L⁻ᵀ L⁻¹ w̄_j`. Per sample only `y = L⁻¹ r` (a triangular
-//! matrix–vector product, O(n²/2)) is used, for `rᵀ S_r⁻¹ r = ‖y‖²`. All loops run over `zip`/`chunks_exact`, so no index can go out of
-//! bounds whatever the lengths; callers validate the lengths beforehand.
+//! matrix–vector product, O(n²/2)) is used, for `rᵀ S_r⁻¹ r = ‖y‖²`.
+//!
+//! Loops run over `zip`/`chunks_exact`; the few direct indices address position `i < n` inside
+//! a row of length `n`, with `i` bounded by the row count, so no length can make them panic.
+//! Callers validate the lengths beforehand.
 
 /// `aᵀ b` over the common length.
 #[inline]
@@ -75,8 +78,8 @@ pub(crate) fn mat_vec_sub(a: &[f64], x: &[f64], out: &mut [f64]) {
 /// matrix whose lower triangle is read from `s`. Returns `false` if a pivot is not positive
 /// and finite, i.e. `s` is not (numerically) positive definite.
 pub(crate) fn cholesky(s: &[f64], n: usize, l: &mut [f64]) -> bool {
-    if n == 0 {
-        return true;
+    if s.len() != n * n || l.len() != n * n {
+        return false;
     }
     l.fill(0.0);
     for j in 0..n {
@@ -111,7 +114,7 @@ pub(crate) fn cholesky(s: &[f64], n: usize, l: &mut [f64]) -> bool {
 /// lower-triangular too). Row by row: `X_ii = 1/L_ii`, `X_ij = −(Σ_{j≤k<i} L_ik X_kj) / L_ii`.
 pub(crate) fn invert_lower(l: &[f64], n: usize, out: &mut [f64]) {
     out.fill(0.0);
-    if n == 0 {
+    if n == 0 || l.len() != n * n || out.len() != n * n {
         return;
     }
     for (i, l_row) in l.chunks_exact(n).enumerate().take(n) {
@@ -139,7 +142,7 @@ pub(crate) fn lower_mat_vec(a: &[f64], x: &[f64], out: &mut [f64]) {
     if n == 0 {
         return;
     }
-    for (i, (o, row)) in out.iter_mut().zip(a.chunks_exact(n)).enumerate() {
+    for (i, (o, row)) in out.iter_mut().zip(a.chunks_exact(n)).enumerate().take(n) {
         *o = dot(&row[..=i], &x[..=i]);
     }
 }

@@ -93,7 +93,7 @@ impl ModelView<'_> {
 
 /// A validated model with its precomputed quantities, living in caller-owned storage.
 ///
-/// Holds `W`, `W_u`, `W_t`, the z-scoring statistics, the Cholesky factor `L` of `S_r`, the
+/// Holds `W`, `W_u`, `W_t`, the z-scoring statistics, `L⁻¹` for the Cholesky factor `S_r = L Lᵀ`, the
 /// normalised directions `w̄_j` and `w̄_ρj` (columns of `W` and of `W_ρ = W_t W`, eq 26) with their
 /// norms, `S_r⁻¹ w̄_j` and `w̄_jᵀ S_r⁻¹ w̄_j`. Cheap to copy: it only holds shared borrows.
 #[derive(Debug, Clone, Copy)]
