@@ -117,12 +117,12 @@ pub struct Monitor<'s> {
 }
 
 impl<'s> Monitor<'s> {
-    /// Number of `f64` a monitor needs: the model, a frame, the bank, one error buffer and the
-    /// two calibration vectors (saturating).
+    /// Number of `f64` a monitor needs: the model, a frame, the bank (n), the errors of the four
+    /// methods (4n) and the two calibration vectors (2n), saturating.
     pub const fn storage_len(n: usize, m: usize) -> usize {
         Model::storage_len(n, m)
             .saturating_add(Frame::len(n, m))
-            .saturating_add(n.saturating_mul(4))
+            .saturating_add(n.saturating_mul(7))
     }
 
     /// Validates everything and builds a monitor in `storage` (length [`Monitor::storage_len`]).
@@ -154,7 +154,7 @@ impl<'s> Monitor<'s> {
         let (model_buf, rest) = storage.split_at_mut(Model::storage_len(n, m));
         let (frame_buf, rest) = rest.split_at_mut(Frame::len(n, m));
         let (bank_buf, rest) = rest.split_at_mut(n);
-        let (errors, rest) = rest.split_at_mut(n);
+        let (errors, rest) = rest.split_at_mut(4 * n);
         let (mean_pr, mean_tr) = rest.split_at_mut(n);
         mean_pr.copy_from_slice(calibration.mean_distance_maha_pr);
         mean_tr.copy_from_slice(calibration.mean_distance_maha_tr);
@@ -198,21 +198,22 @@ impl<'s> Monitor<'s> {
             self.start();
         }
         let chosen = self.config.method;
-        // Only the chosen method's errors feed the bank; the others need no square roots.
-        for method in Method::ALL {
-            diagnosis.isolations[method.index()] = if method == chosen {
-                self.model.isolate(method, &self.frame, self.errors)?
-            } else {
-                self.model.isolation(method, &self.frame)?
-            };
-        }
-        if self.active && diagnosis.isolation(chosen).is_some() {
+        // All four at once (Maha-Tr and RBE-Tr share their projections); the chosen method's
+        // errors feed the bank.
+        diagnosis.isolations = self.model.isolate_all(&self.frame, self.errors)?;
+        let n = self.model.n();
+        let start = chosen.index() * n;
+        if let (true, Some(_), Some(errors)) = (
+            self.active,
+            diagnosis.isolation(chosen),
+            self.errors.get(start..start + n),
+        ) {
             let scaling = match chosen {
                 Method::MahaPr => Scaling::ByMean(self.mean_maha_pr),
                 Method::MahaTr => Scaling::ByMean(self.mean_maha_tr),
                 Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
             };
-            self.bank.update(self.errors, scaling)?;
+            self.bank.update(errors, scaling)?;
         }
         diagnosis.active = self.active;
         diagnosis.declared = self.bank.declared().map(|sensor| Declared {
