@@ -19,6 +19,35 @@
 //! panics, whatever the sizes and values it is given: wrong sizes and invalid models are
 //! [`Error`]s, non-finite samples are skipped and reported.
 //!
+//! ```
+//! use aerofdi_core::{Calibration, DetectorConfig, Method, Monitor, MonitorConfig, ModelView, Storage};
+//!
+//! // Two sensors, no inputs: W = I − W_x, S_r = I, so W_t = I whitens it.
+//! let (w, eye) = ([1.0, 0.3, 0.3, 1.0], [1.0, 0.0, 0.0, 1.0]);
+//! let view = ModelView {
+//!     n: 2, m: 0,
+//!     mean_x: &[0.0, 0.0], std_x: &[1.0, 2.0], mean_u: &[], std_u: &[],
+//!     w: &w, wu: &[], s_r: &eye, w_t: &eye,
+//! };
+//! let calibration = Calibration {
+//!     mean_distance_maha_pr: &[0.5, 0.5],
+//!     mean_distance_maha_tr: &[0.5, 0.5],
+//! };
+//! let detector = DetectorConfig { threshold: 1.0, persistence: 1, window: 1 };
+//! let config = MonitorConfig::new(Method::RbePr, detector);
+//! let mut storage = Storage::<{ Monitor::storage_len(2, 0) }>::new();
+//! let mut monitor = Monitor::new(&view, &calibration, config, storage.as_mut_slice())?;
+//!
+//! // Sensor 0 reads 3 units too high: r = 3·w_0.
+//! let d = monitor.step(&[3.0, 0.0], &[])?;
+//! assert!(d.detected && d.active);
+//! let declared = d.declared.unwrap();
+//! assert_eq!(declared.sensor, 0);
+//! assert!((declared.amplitude.unwrap() - 3.0).abs() < 1e-12);
+//! assert_eq!(d.isolation(Method::MahaTr).map(|i| i.sensor), Some(0));
+//! # Ok::<(), aerofdi_core::Error>(())
+//! ```
+//!
 //! The crate is `#![no_std]` with `libm` as its only dependency; a test checks this with
 //! `cargo tree`. Only the host target is installed where it is developed, so it has not been
 //! built for an embedded target (e.g. `thumbv7em-none-eabihf`).

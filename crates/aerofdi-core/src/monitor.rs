@@ -202,12 +202,10 @@ impl<'s> Monitor<'s> {
         // errors feed the bank.
         diagnosis.isolations = self.model.isolate_all(&self.frame, self.errors)?;
         let n = self.model.n();
-        let start = chosen.index() * n;
-        if let (true, Some(_), Some(errors)) = (
-            self.active,
-            diagnosis.isolation(chosen),
-            self.errors.get(start..start + n),
-        ) {
+        if self.active
+            && diagnosis.isolation(chosen).is_some()
+            && let Some(errors) = self.errors.chunks_exact(n).nth(chosen.index())
+        {
             let scaling = match chosen {
                 Method::MahaPr => Scaling::ByMean(self.mean_maha_pr),
                 Method::MahaTr => Scaling::ByMean(self.mean_maha_tr),
