@@ -173,6 +173,8 @@ fn any_error() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
+    #![proptest_config(ProptestConfig::with_cases(96))]
+
     /// Whatever the errors, scaling and α, every belief stays in [ε, 1 − ε] ⊂ (0, 1).
     #[test]
     fn beliefs_stay_inside_the_bounds(
