@@ -2,7 +2,7 @@
 //! Euclidean distance on transformed residuals (§4.1, eq 32–34).
 
 use super::best_projection;
-use crate::linalg::dot;
+use crate::linalg::for_each_row_dot;
 use crate::{Frame, Model};
 
 /// Maha-Pr. With `r̄ = r/‖r‖`, precomputed `S_r⁻¹ w̄_j` and `q_j = w̄_jᵀ S_r⁻¹ w̄_j`, the columns
@@ -10,7 +10,11 @@ use crate::{Frame, Model};
 /// `g_jᵀ S_r⁻¹ g_j = r̄ᵀ S_r⁻¹ r̄ ∓ 2 w̄_jᵀ S_r⁻¹ r̄ + q_j` (eq 14), whose smaller sign is
 /// `r̄ᵀ S_r⁻¹ r̄ − 2 |w̄_jᵀ S_r⁻¹ r̄| + q_j`. `r̄ᵀ S_r⁻¹ r̄ = ‖L⁻¹ r‖² / ‖r‖²` comes with the
 /// frame, so the whole sample costs O(n²) instead of the O(n³) of Table 1.
-pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) -> Option<usize> {
+pub(super) fn primary(
+    model: &Model<'_>,
+    frame: &Frame<'_>,
+    errors: Option<&mut [f64]>,
+) -> Option<usize> {
     let r_norm2 = frame.r_norm2;
     if !(r_norm2 > 0.0 && r_norm2.is_finite()) {
         return None;
@@ -18,22 +22,29 @@ pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) 
     let inv_norm = 1.0 / libm::sqrt(r_norm2);
     let quad = frame.r_maha2 / r_norm2;
     let r = frame.residual();
+    let mut errors = errors;
     let mut best: Option<(usize, f64)> = None;
-    let rows = model.sinv_wbar.chunks_exact(model.n);
-    for (j, ((e, sinv_w), q)) in errors
-        .iter_mut()
-        .zip(rows)
-        .zip(model.wbar_sinv_wbar)
-        .enumerate()
-    {
-        let cross = dot(sinv_w, r) * inv_norm;
-        let e2 = quad + q - 2.0 * cross.abs();
-        *e = libm::sqrt(e2.max(0.0));
+    let q = model.wbar_sinv_wbar;
+    for_each_row_dot(model.sinv_wbar, r, |j, dot_j| {
+        let cross = dot_j * inv_norm;
+        let e2 = quad + q.get(j).copied().unwrap_or(f64::NAN) - 2.0 * cross.abs();
+        if let Some(e) = errors.as_deref_mut().and_then(|e| e.get_mut(j)) {
+            *e = e2;
+        }
         if best.is_none_or(|(_, b)| e2 < b) {
             best = Some((j, e2));
         }
+    });
+    // Square roots in a second pass, as in `best_projection`.
+    if let Some(errors) = errors {
+        errors.iter_mut().for_each(|e| *e = libm::sqrt(e.max(0.0)));
     }
     best.map(|(j, _)| j)
+}
+
+/// The smaller Maha-Tr distance of sensor j, `√max(0, 2 − 2|t_j|/‖ρ‖)`, from `t_j = w̄_ρjᵀ ρ`.
+pub(super) fn transformed_error(t: f64, inv_norm: f64) -> f64 {
+    libm::sqrt((2.0 - 2.0 * t.abs() * inv_norm).max(0.0))
 }
 
 /// Maha-Tr. `‖ρ̄ ∓ w̄_ρj‖² = 2 ∓ 2 t_j/‖ρ‖` with `t_j = w̄_ρjᵀ ρ` (eq 32–33); the smaller sign is
@@ -41,14 +52,18 @@ pub(super) fn primary(model: &Model<'_>, frame: &Frame<'_>, errors: &mut [f64]) 
 pub(super) fn transformed(
     model: &Model<'_>,
     frame: &Frame<'_>,
-    errors: &mut [f64],
+    mut errors: Option<&mut [f64]>,
 ) -> Option<usize> {
     let rho_norm2 = frame.rho_norm2;
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
         return None;
     }
+    let sensor = best_projection(model.wrho_bar, frame.transformed(), errors.as_deref_mut());
     let inv_norm = 1.0 / libm::sqrt(rho_norm2);
-    best_projection(model.wrho_bar, frame.transformed(), errors, |t| {
-        libm::sqrt((2.0 - 2.0 * t.abs() * inv_norm).max(0.0))
-    })
+    if let Some(errors) = errors {
+        errors
+            .iter_mut()
+            .for_each(|e| *e = transformed_error(*e, inv_norm));
+    }
+    sensor
 }
