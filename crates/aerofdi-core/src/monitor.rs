@@ -40,6 +40,11 @@ pub struct MonitorConfig {
     pub detector: DetectorConfig,
     /// What starts the bank.
     pub activation: Activation,
+    /// With [`Activation::Detector`]: a bank that has declared nothing stops (back to eq 43)
+    /// after this many consecutive usable samples without a detector alarm, so that a passing
+    /// false alarm does not leave it running for the rest of the flight. 0 keeps it running
+    /// until [`Monitor::reset`] (the paper's reading, where detection is ideal).
+    pub release: u32,
 }
 
 impl MonitorConfig {
@@ -51,6 +56,7 @@ impl MonitorConfig {
             belief_threshold: DEFAULT_BELIEF_THRESHOLD,
             detector,
             activation: Activation::Detector,
+            release: 0,
         }
     }
 }
@@ -113,6 +119,8 @@ pub struct Monitor<'s> {
     detector: Detector,
     config: MonitorConfig,
     active: bool,
+    /// Consecutive usable samples without an alarm while the bank runs undeclared.
+    quiet: u32,
     sample: u64,
 }
 
@@ -168,6 +176,7 @@ impl<'s> Monitor<'s> {
             detector,
             config,
             active: false,
+            quiet: 0,
             sample: 0,
         })
     }
@@ -194,7 +203,19 @@ impl<'s> Monitor<'s> {
         }
         diagnosis.statistic = self.frame.statistic();
         diagnosis.detected = self.detector.update(diagnosis.statistic);
-        if diagnosis.detected && !self.active && self.config.activation == Activation::Detector {
+        let by_detector = self.config.activation == Activation::Detector;
+        if self.active && by_detector && self.config.release > 0 && self.bank.declared().is_none() {
+            self.quiet = if diagnosis.detected {
+                0
+            } else {
+                self.quiet + 1
+            };
+            if self.quiet >= self.config.release {
+                self.active = false;
+                self.bank.reset();
+            }
+        }
+        if diagnosis.detected && !self.active && by_detector {
             self.start();
         }
         let chosen = self.config.method;
@@ -237,12 +258,14 @@ impl<'s> Monitor<'s> {
         self.detector.reset();
         self.bank.reset();
         self.active = false;
+        self.quiet = 0;
         self.sample = 0;
     }
 
     fn start(&mut self) {
         self.bank.reset();
         self.active = true;
+        self.quiet = 0;
     }
 
     /// Current beliefs of the chosen method's bank into `out` (n); `1/n` each before activation.

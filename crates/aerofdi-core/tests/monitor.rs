@@ -276,3 +276,31 @@ fn invalid_configuration_is_rejected() {
     assert!(Monitor::new(&t.view(), &good, config, s.as_mut_slice()).is_ok());
     assert_eq!(f.monitor(config).config().method, Method::MahaTr);
 }
+
+#[test]
+fn an_undeclared_bank_is_released_after_quiet_samples() {
+    for release in [0u32, 4] {
+        let mut f = Fixture::new(8);
+        let t = f.t.clone();
+        let mut config = MonitorConfig::new(Method::MahaPr, detector());
+        config.release = release;
+        // Beliefs that hardly move: the bank never declares, so only release stops it.
+        config.alpha = 1e-9;
+        let mut mon = f.monitor(config);
+        let mut rng = Rng::new(3);
+        // Three faulty samples raise the alarm (3 of 5) and start the bank.
+        for _ in 0..3 {
+            let (mut x, u) = healthy(&t, &mut rng);
+            x[1] += 3.0 * t.std_x[1];
+            mon.step(&x, &u).unwrap();
+        }
+        let mut active = Vec::new();
+        for _ in 0..12 {
+            let (x, u) = healthy(&t, &mut rng);
+            active.push(mon.step(&x, &u).unwrap().active);
+        }
+        // The alarm holds while 3 of the last 5 are over: 2 more samples; then 4 quiet ones.
+        let expected: Vec<bool> = (0..12).map(|k| release == 0 || k < 2 + 3).collect();
+        assert_eq!(active, expected, "release {release}");
+    }
+}

@@ -121,6 +121,9 @@ pub struct DetectionConfig {
     /// "Fault present" when at least `persistence_m` of the last `persistence_n` samples exceed it.
     pub persistence_m: usize,
     pub persistence_n: usize,
+    /// A bank started by the detector that has declared nothing stops after this long without
+    /// an alarm (0: it runs on until the end of the stream).
+    pub release_s: f64,
 }
 
 impl Default for DetectionConfig {
@@ -129,6 +132,7 @@ impl Default for DetectionConfig {
             false_alarm_rate: 1e-3,
             persistence_m: 3,
             persistence_n: 5,
+            release_s: 2.0,
         }
     }
 }
@@ -224,6 +228,19 @@ impl Config {
             return Err(format!(
                 "detection.false_alarm_rate must be in (0, 1), got {}",
                 det.false_alarm_rate
+            ));
+        }
+        if !(det.release_s.is_finite() && det.release_s >= 0.0) {
+            return Err(format!(
+                "detection.release_s must be a number of seconds >= 0, got {}",
+                det.release_s
+            ));
+        }
+        if det.persistence_n > aerofdi_core::MAX_WINDOW {
+            return Err(format!(
+                "detection.persistence_n must be at most {}, got {}",
+                aerofdi_core::MAX_WINDOW,
+                det.persistence_n
             ));
         }
         if det.persistence_m == 0 || det.persistence_m > det.persistence_n {

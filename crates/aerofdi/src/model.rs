@@ -109,6 +109,8 @@ pub struct Detection {
     pub false_alarm_rate: f64,
     pub persistence_m: usize,
     pub persistence_n: usize,
+    /// An undeclared bank started by the detector stops after this long without an alarm.
+    pub release_s: f64,
     /// The (1 − false_alarm_rate) quantile of ‖ρ‖² over the fault-free training samples.
     pub threshold: f64,
 }
@@ -259,6 +261,12 @@ impl Model {
         }
         if !(self.detection.threshold.is_finite() && self.detection.threshold > 0.0) {
             return Err("`detection.threshold` must be finite and positive".into());
+        }
+        if !(self.detection.release_s.is_finite() && self.detection.release_s >= 0.0) {
+            return Err("`detection.release_s` must be a number of seconds >= 0".into());
+        }
+        if !(self.sample_time.is_finite() && self.sample_time > 0.0) {
+            return Err("`sample_time` must be a positive number of seconds".into());
         }
         Ok(())
     }

@@ -26,6 +26,7 @@ pub struct ModelBuffers {
     detector: DetectorConfig,
     alpha: f64,
     belief_threshold: f64,
+    release: u32,
 }
 
 impl ModelBuffers {
@@ -56,6 +57,8 @@ impl ModelBuffers {
             },
             alpha: model.bayes.alpha_distance,
             belief_threshold: model.bayes.threshold,
+            // Saturating float-to-int conversion: a huge release means "never".
+            release: (model.detection.release_s / model.sample_time).round() as u32,
         }
     }
 
@@ -91,6 +94,7 @@ impl ModelBuffers {
             belief_threshold: self.belief_threshold,
             detector: self.detector,
             activation,
+            release: self.release,
         }
     }
 

@@ -173,7 +173,10 @@ pub fn monitor_csv(
         let diagnosis = monitor.step(&x, &u).map_err(core_error)?;
         summary.skipped += usize::from(diagnosis.skipped);
         summary.alarms += usize::from(diagnosis.detected);
-        if diagnosis.active && detected_at.is_none() {
+        // The start of the current activation (a released bank starts afresh at the next alarm).
+        if !diagnosis.active {
+            detected_at = None;
+        } else if detected_at.is_none() {
             detected_at = Some(time);
         }
         let newly_declared = summary.declaration.is_none() && diagnosis.declared.is_some();

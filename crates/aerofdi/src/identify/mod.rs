@@ -178,6 +178,7 @@ pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Mod
             false_alarm_rate: config.detection.false_alarm_rate,
             persistence_m: config.detection.persistence_m,
             persistence_n: config.detection.persistence_n,
+            release_s: config.detection.release_s,
             threshold: f64::NAN,
         },
         calibration: crate::model::Calibration {
