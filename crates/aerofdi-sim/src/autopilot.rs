@@ -30,6 +30,8 @@ const TAU_TRIM: f64 = 0.8;
 const SPEED_ENVELOPE: (f64, f64) = (38.0, 64.0);
 /// Largest rate of the bank-angle reference, rad/s (10°/s, a comfortable roll-in).
 const ROLL_RATE_LIMIT: f64 = 0.1745;
+/// Largest rate of the pitch-attitude command, rad/s (3°/s).
+const PITCH_RATE_LIMIT: f64 = 0.052;
 /// Throttle feed-forward per m/s of commanded climb rate.
 const CLIMB_FEED_FORWARD: f64 = 0.16;
 /// Angle of attack above which the pitch command is reduced (stall protection), rad.
@@ -79,8 +81,9 @@ pub(crate) struct Autopilot {
     /// reference integrator of the climb-rate loop.
     integ: [f64; 4],
     theta_ref: f64,
-    /// Rate-limited bank-angle reference, rad.
+    /// Rate-limited bank-angle reference and pitch-attitude command, rad.
     phi_ref: f64,
+    theta_cmd: f64,
     /// Last outputs and, during an excitation, the frozen output of the excited axis.
     last: [f64; 4],
     frozen: Option<(Axis, f64)>,
@@ -95,6 +98,7 @@ impl Autopilot {
             integ: trim_controls,
             theta_ref: trim_theta,
             phi_ref: 0.0,
+            theta_cmd: trim_theta,
             last: trim_controls,
             frozen: None,
             hold_released: false,
@@ -108,7 +112,7 @@ impl Autopilot {
         // Lateral-directional: heading → bank → aileron; yaw damper and coordination.
         // Bank limit reduced below 42 m/s (to 30 % of it at 30 m/s) to keep stall margin.
         let bank_limit = c.bank_limit * ((m.tas - 30.0) / 12.0).clamp(0.3, 1.0);
-        let phi_cmd = (0.8 * (c.heading - m.psi)).clamp(-bank_limit, bank_limit);
+        let phi_cmd = (0.8 * (c.heading - m.psi)).max(-bank_limit).min(bank_limit);
         // The bank reference moves toward the command at most at ROLL_RATE_LIMIT.
         let step = ROLL_RATE_LIMIT * dt;
         self.phi_ref += (phi_cmd - self.phi_ref).clamp(-step, step);
@@ -126,7 +130,15 @@ impl Autopilot {
         let in_envelope = (SPEED_ENVELOPE.0..SPEED_ENVELOPE.1).contains(&m.tas);
         self.hold_released = c.throttle_hold.is_some() && (self.hold_released || !in_envelope);
         let hold = c.throttle_hold.filter(|_| !self.hold_released);
-        let e_v_priority = if hold.is_some() { 0.0 } else { e_v };
+        // Speed priority acts only when the throttle cannot help: at full throttle and
+        // slow, or at idle and fast; and it is bounded to 8 m/s of speed error.
+        let power_limited =
+            (e_v > 0.0 && self.last[3] > 0.97) || (e_v < 0.0 && self.last[3] < 0.03);
+        let e_v_priority = if hold.is_none() && power_limited {
+            e_v.clamp(-8.0, 8.0)
+        } else {
+            0.0
+        };
         let climb_max = c.climb_rate * (1.0 - (e_v_priority - 2.0) / 4.0).clamp(-1.0, 1.0);
         let descent_max = c.climb_rate * (1.0 + (e_v_priority + 2.0) / 4.0).clamp(0.0, 1.0);
         let climb_cmd = (0.15 * (c.altitude - m.altitude))
@@ -137,9 +149,12 @@ impl Autopilot {
         // climb short of power never trades air speed away (back side of the drag curve).
         let protect = 2.0 * (m.alpha - ALPHA_PROTECT).max(0.0);
         let slow = (e_v_priority - 3.0).max(0.0);
-        let theta_cmd =
+        let theta_target =
             (self.theta_ref + 0.012 * e_climb - protect - 0.02 * slow).clamp(-0.17, 0.26);
-        let e_theta = theta_cmd - m.theta;
+        // The pitch command moves at most at PITCH_RATE_LIMIT.
+        let pitch_step = PITCH_RATE_LIMIT * dt;
+        self.theta_cmd += (theta_target - self.theta_cmd).clamp(-pitch_step, pitch_step);
+        let e_theta = self.theta_cmd - m.theta;
         let q_ref = G0 / v * m.phi.sin() * m.phi.tan().clamp(-1.0, 1.0);
         let stab = self.integ[2] - 1.5 * e_theta + 0.4 * (m.rates[1] - q_ref);
         // Speed → throttle, unless an open-loop throttle is held.

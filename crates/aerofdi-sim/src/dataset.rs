@@ -201,7 +201,7 @@ pub(crate) fn csv_text(flight: &Flight) -> String {
 
 /// Largest fault amplitude to study per sensor, in the sensor's unit.
 ///
-/// α, β and TAS are the paper's Table 5 values (8, 19 and 3 times the RMS error of
+/// α, β and TAS are the paper's Table 5 values (9, 19 and 3 times the RMS error of
 /// their static linear models on this simulated data). The others are sized the same
 /// way, at three to four times the validation RMSE of the sensor's static linear model
 /// (least squares on all other sensors and inputs, five 28-minute training flights of
@@ -210,19 +210,19 @@ pub(crate) fn csv_text(flight: &Flight) -> String {
 /// sensor's noise and bias. The heading has no static linear model (its error exceeds
 /// its spread: ψ integrates the yaw rate), so its bound is a gross heading error.
 const MAX_FAULT: [f64; 14] = [
-    2.0,  // alpha, deg (Table 5; model RMSE 0.26)
+    2.0,  // alpha, deg (Table 5; model RMSE 0.23)
     5.0,  // beta, deg (Table 5; 0.27)
     3.0,  // tas, m/s (Table 5; 1.0)
-    20.0, // phi, deg (6.1: roll angle is weakly tied to the other signals)
-    6.0,  // theta, deg (1.6)
+    20.0, // phi, deg (6.3: roll angle is weakly tied to the other signals)
+    6.0,  // theta, deg (1.5)
     20.0, // psi, deg (no static model; gross heading error)
     2.5,  // p, deg/s (0.61)
-    2.0,  // q, deg/s (0.56)
+    2.0,  // q, deg/s (0.46)
     5.0,  // r, deg/s (1.3)
-    0.03, // nx, g (0.0062)
-    0.03, // ny, g (0.0068)
-    0.25, // nz, g (0.056)
-    80.0, // zlaser, m (20: unmodelled terrain)
+    0.03, // nx, g (0.0063)
+    0.03, // ny, g (0.0067)
+    0.25, // nz, g (0.057)
+    80.0, // zlaser, m (19: unmodelled terrain)
     80.0, // zgps, m (19)
 ];
 

@@ -182,8 +182,8 @@ impl Schedule {
                         ),
                         2 => (
                             Axis::Stabilator,
-                            rng.random_range(1f64..2.5).to_radians(),
-                            rng.random_range(0.3..0.8),
+                            rng.random_range(0.8f64..2.0).to_radians(),
+                            rng.random_range(0.3..0.6),
                         ),
                         _ => (
                             Axis::Throttle,
