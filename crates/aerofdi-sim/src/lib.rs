@@ -26,6 +26,18 @@
 //! (deg, trim-tab position), `stabilator` (deg, trailing edge down positive, pitches
 //! down) and `engine_rpm` (crankshaft rpm).
 //!
+//! # Sources
+//!
+//! Stability and control derivatives: Roskam, *Airplane Flight Dynamics and Automatic
+//! Flight Controls* Part I (1995), App. B, Airplane A (Cessna 182), on P92 geometry;
+//! stall blend and drag polar: Beard & McLain, *Small Unmanned Aircraft* (2012);
+//! equations of motion: Stevens, Lewis & Johnson, *Aircraft Control and Simulation*
+//! (2016); turbulence: MIL-F-8785C (Dryden); atmosphere: ICAO Doc 7488 / ISO 2533 (ISA);
+//! engine: Rotax 912 ULS data with the Gagg–Ferrar altitude law. Each module says more.
+//!
+//! Speed: `cargo run --release -p aerofdi-sim --example speed` writes the default data
+//! set (4 h 25 min of flight) and prints the factor over real time (thousands).
+//!
 //! Modules, by what they do: `atmosphere` (ISA), `aero` (coefficients),
 //! `engine` (Rotax + propeller), `dynamics` (6-DoF equations, RK4), `trim`,
 //! `turbulence` (Dryden), `terrain`, `autopilot`, `schedule` (manoeuvres),
