@@ -156,7 +156,7 @@ pub fn write_dataset(dir: &Path, opts: &DatasetOptions) -> Result<DatasetSummary
         let n = &mut numbers[role as usize];
         *n += 1;
         let path = dir.join(format!("{}_{:02}.csv", role.as_str(), n));
-        std::fs::write(&path, csv_text(&flight)).map_err(io(&path))?;
+        std::fs::write(&path, flight.to_csv()).map_err(io(&path))?;
         files.push(DatasetFile {
             path,
             role,
@@ -181,22 +181,26 @@ fn push_number(out: &mut String, x: f64, decimals: usize) {
     }
 }
 
-/// The flight as CSV text: a header of [`COLUMNS`] and one row per sample.
-pub(crate) fn csv_text(flight: &Flight) -> String {
-    let cols = flight.columns();
-    let mut out = String::with_capacity(flight.len() * 160);
-    out.push_str(&COLUMNS.join(","));
-    out.push('\n');
-    for row in 0..flight.len() {
-        // time_s from the integer sample index, exact in decimal.
-        let _ = write!(out, "{}.{}", row / 10, row % 10);
-        for (c, decimals) in cols.iter().zip(DECIMALS).skip(1) {
-            out.push(',');
-            push_number(&mut out, c[row], decimals);
-        }
+impl Flight {
+    /// The flight as CSV text, exactly as [`write_dataset`] writes it: a header of
+    /// [`COLUMNS`] and one row per sample, each column with a fixed number of decimals
+    /// finer than its quantisation step.
+    pub fn to_csv(&self) -> String {
+        let cols = self.columns();
+        let mut out = String::with_capacity(self.len() * 160);
+        out.push_str(&COLUMNS.join(","));
         out.push('\n');
+        for row in 0..self.len() {
+            // time_s from the integer sample index, exact in decimal.
+            let _ = write!(out, "{}.{}", row / 10, row % 10);
+            for (c, decimals) in cols.iter().zip(DECIMALS).skip(1) {
+                out.push(',');
+                push_number(&mut out, c[row], decimals);
+            }
+            out.push('\n');
+        }
+        out
     }
-    out
 }
 
 /// Largest fault amplitude to study per sensor, in the sensor's unit.

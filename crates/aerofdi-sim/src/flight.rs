@@ -341,7 +341,6 @@ mod tests {
     use crate::aero::ALPHA_STALL;
     use crate::atmosphere::G0;
     use crate::autopilot::Commands;
-    use crate::dataset::csv_text;
     use crate::dynamics::mat_vec;
     use crate::sensors::ideal;
 
@@ -514,9 +513,9 @@ mod tests {
 
     #[test]
     fn same_seed_same_bytes_different_seed_different_bytes() {
-        let a = csv_text(&simulate_flight(11, 2, 60.0).expect("flight"));
-        let b = csv_text(&simulate_flight(11, 2, 60.0).expect("flight"));
-        let c = csv_text(&simulate_flight(12, 2, 60.0).expect("flight"));
+        let a = simulate_flight(11, 2, 60.0).expect("flight").to_csv();
+        let b = simulate_flight(11, 2, 60.0).expect("flight").to_csv();
+        let c = simulate_flight(12, 2, 60.0).expect("flight").to_csv();
         assert_eq!(a, b);
         assert_ne!(a, c);
         assert_eq!(a.lines().count(), 601);
