@@ -9,7 +9,6 @@ use crate::flight::{COLUMNS, Flight, INPUTS, SENSORS, simulate_flight};
 use crate::rng::{Stream, stream};
 use rand::RngExt;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Nominal flight lengths, in tenths of a second: 2 h 20 min over five training flights
@@ -165,9 +164,7 @@ pub fn write_dataset(dir: &Path, opts: &DatasetOptions) -> Result<DatasetSummary
         });
     }
     let config = dir.join("p92.toml");
-    let mut f = std::fs::File::create(&config).map_err(io(&config))?;
-    f.write_all(config_text(opts.seed).as_bytes())
-        .map_err(io(&config))?;
+    std::fs::write(&config, config_text(opts.seed)).map_err(io(&config))?;
     Ok(DatasetSummary { files, config })
 }
 
