@@ -14,6 +14,8 @@
 //! Conventions: body axes x forward, y right, z down; positive aileron rolls right,
 //! positive rudder yaws left, positive stabilator (trailing edge down) pitches down.
 
+use crate::pmath::Portable;
+
 /// Mass, kg.
 pub(crate) const MASS: f64 = 600.0;
 /// Wing reference area, m².
@@ -93,9 +95,9 @@ impl AirState {
     /// Air data from the air-relative velocity in body axes.
     pub fn from_body_velocity(v: [f64; 3], rho: f64) -> Self {
         let tas = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        let alpha = v[2].atan2(v[0]);
+        let alpha = v[2].patan2(v[0]);
         let beta = if tas > 0.0 {
-            (v[1] / tas).clamp(-1.0, 1.0).asin()
+            (v[1] / tas).clamp(-1.0, 1.0).pasin()
         } else {
             0.0
         };
@@ -113,11 +115,11 @@ impl AirState {
 pub(crate) fn lift_coefficient(alpha: f64) -> f64 {
     let m = STALL_SHARPNESS;
     let a0 = ALPHA_BLEND;
-    let e1 = (-m * (alpha - a0)).exp();
-    let e2 = (m * (alpha + a0)).exp();
+    let e1 = (-m * (alpha - a0)).pexp();
+    let e2 = (m * (alpha + a0)).pexp();
     let sigma = (1.0 + e1 + e2) / ((1.0 + e1) * (1.0 + e2));
     let linear = CL0 + CL_ALPHA * alpha;
-    let plate = 2.0 * alpha.signum() * alpha.sin() * alpha.sin() * alpha.cos();
+    let plate = 2.0 * alpha.signum() * alpha.psin() * alpha.psin() * alpha.pcos();
     (1.0 - sigma) * linear + sigma * plate
 }
 
@@ -144,7 +146,7 @@ pub(crate) fn forces_moments(
     let c_pitch = CM0 + CM_ALPHA * a + CM_Q * qh + CM_DE * s.stabilator + CM_DT * s.trim_tab;
     let c_yaw = CN_BETA * be + CN_P * ph + CN_R * rh + CN_DA * s.aileron + CN_DR * s.rudder;
 
-    let (sa, ca) = a.sin_cos();
+    let (sa, ca) = a.psin_cos();
     let force = [
         qbar * S * (-cd * ca + cl * sa),
         qbar * S * cy,

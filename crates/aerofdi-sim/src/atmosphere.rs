@@ -1,6 +1,8 @@
 //! International Standard Atmosphere, troposphere (ICAO Doc 7488/3, ISO 2533:1975),
 //! with an optional uniform temperature offset (ISA + ΔT), as used for hot/cold days.
 
+use crate::pmath::Portable;
+
 /// Sea-level standard temperature, K.
 const T0: f64 = 288.15;
 /// Sea-level standard pressure, Pa.
@@ -28,7 +30,7 @@ impl Atmosphere {
     pub fn density(&self, h: f64) -> f64 {
         let h = h.clamp(0.0, 11_000.0);
         let t_std = T0 - LAPSE * h;
-        let p = P0 * (t_std / T0).powf(G0 / (LAPSE * R_AIR));
+        let p = P0 * (t_std / T0).ppowf(G0 / (LAPSE * R_AIR));
         p / (R_AIR * (t_std + self.isa_deviation_k))
     }
 }

@@ -10,6 +10,7 @@
 //! held output, as a flight-test engineer would fly a 3-2-1-1.
 
 use crate::atmosphere::G0;
+use crate::pmath::Portable;
 
 /// Control axes that can be excited.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -118,7 +119,7 @@ impl Autopilot {
         self.phi_ref += (phi_cmd - self.phi_ref).clamp(-step, step);
         let e_phi = self.phi_ref - m.phi;
         let ail = self.integ[0] + 0.8 * e_phi - 0.05 * m.rates[0];
-        let r_ref = G0 / v * m.phi.sin() * m.theta.cos();
+        let r_ref = G0 / v * m.phi.psin() * m.theta.pcos();
         let rud = self.integ[1] + 0.3 * (m.rates[2] - r_ref) - 0.5 * m.beta;
         // Longitudinal: altitude → climb rate → pitch → stabilator.
         // Speed has priority: a climb that cannot hold the commanded speed (throttle at
@@ -155,7 +156,7 @@ impl Autopilot {
         let pitch_step = PITCH_RATE_LIMIT * dt;
         self.theta_cmd += (theta_target - self.theta_cmd).clamp(-pitch_step, pitch_step);
         let e_theta = self.theta_cmd - m.theta;
-        let q_ref = G0 / v * m.phi.sin() * m.phi.tan().clamp(-1.0, 1.0);
+        let q_ref = G0 / v * m.phi.psin() * m.phi.ptan().clamp(-1.0, 1.0);
         let stab = self.integ[2] - 1.5 * e_theta + 0.4 * (m.rates[1] - q_ref);
         // Speed → throttle, unless an open-loop throttle is held.
         // Climb-power feed-forward: W·ḣ is ≈ 16 % of full power per m/s of climb.
@@ -217,9 +218,9 @@ impl Servos {
     /// Moves each servo toward its demand over `dt` (exact first-order response).
     pub fn step(&mut self, demand: [f64; 4], trim_demand: f64, dt: f64) {
         for i in 0..4 {
-            let k = 1.0 - (-dt / TAU[i]).exp();
+            let k = 1.0 - (-dt / TAU[i]).pexp();
             self.position[i] += k * (demand[i] - self.position[i]);
         }
-        self.trim_tab += (1.0 - (-dt / TAU_TRIM).exp()) * (trim_demand - self.trim_tab);
+        self.trim_tab += (1.0 - (-dt / TAU_TRIM).pexp()) * (trim_demand - self.trim_tab);
     }
 }

@@ -7,6 +7,7 @@
 use crate::aero::{self, AirState, IXX, IYY, IZZ, MASS, Surfaces};
 use crate::atmosphere::{Atmosphere, G0};
 use crate::engine::{self, PROP_INERTIA};
+use crate::pmath::Portable;
 
 /// Number of state variables.
 const N: usize = 14;
@@ -47,9 +48,9 @@ impl State {
     /// Wings-level state at NED position `pos` with body velocity `vel`, pitch `theta`,
     /// heading `psi`, roll `phi`, zero rates and shaft speed `omega`.
     pub fn new(pos: [f64; 3], vel: [f64; 3], euler: [f64; 3], omega: f64) -> Self {
-        let (sr, cr) = (0.5 * euler[0]).sin_cos();
-        let (sp, cp) = (0.5 * euler[1]).sin_cos();
-        let (sy, cy) = (0.5 * euler[2]).sin_cos();
+        let (sr, cr) = (0.5 * euler[0]).psin_cos();
+        let (sp, cp) = (0.5 * euler[1]).psin_cos();
+        let (sy, cy) = (0.5 * euler[2]).psin_cos();
         let mut x = [0.0; N];
         x[PN..PN + 3].copy_from_slice(&pos);
         x[U..U + 3].copy_from_slice(&vel);
@@ -104,9 +105,9 @@ impl State {
     pub fn euler(&self) -> [f64; 3] {
         let m = self.body_to_ned();
         [
-            m[2][1].atan2(m[2][2]),
-            (-m[2][0]).clamp(-1.0, 1.0).asin(),
-            m[1][0].atan2(m[0][0]),
+            m[2][1].patan2(m[2][2]),
+            (-m[2][0]).clamp(-1.0, 1.0).pasin(),
+            m[1][0].patan2(m[0][0]),
         ]
     }
     /// Inertial velocity in NED, m/s.

@@ -7,6 +7,7 @@ use crate::autopilot::{Autopilot, Measured, Servos};
 use crate::dynamics::{Evaluation, Inputs, State, evaluate, rk4_step};
 use crate::engine::engine_rpm;
 use crate::error::SimError;
+use crate::pmath::Portable;
 use crate::rng::{Stream, stream};
 use crate::schedule::{Schedule, Start};
 use crate::sensors::{Suite, Truth};
@@ -230,8 +231,8 @@ pub(crate) fn run(
     };
     // Wind blowing *from* `wind_from` moves the air mass toward the opposite direction.
     let wind_ned = [
-        -wind_speed * wind_from.cos(),
-        -wind_speed * wind_from.sin(),
+        -wind_speed * wind_from.pcos(),
+        -wind_speed * wind_from.psin(),
         0.0,
     ];
     let point = TrimPoint {
@@ -451,7 +452,7 @@ mod tests {
                 let phi = s.state.euler()[0];
                 let v = s.state.velocity_ned();
                 let vh = (v[0] * v[0] + v[1] * v[1]).sqrt();
-                let theory = G0 * phi.tan() / vh;
+                let theory = G0 * phi.ptan() / vh;
                 worst_ratio = worst_ratio.max((rate / theory - 1.0).abs());
                 worst_beta = worst_beta.max(s.eval.air.beta.abs());
                 assert!((phi - bank).abs() < 1f64.to_radians(), "bank {phi}");

@@ -52,6 +52,7 @@ mod engine;
 mod error;
 mod flight;
 mod linalg;
+mod pmath;
 mod rng;
 mod schedule;
 mod sensors;

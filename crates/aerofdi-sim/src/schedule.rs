@@ -5,6 +5,7 @@
 
 use crate::atmosphere::G0;
 use crate::autopilot::{Axis, Commands};
+use crate::pmath::Portable;
 use rand::{Rng, RngExt};
 
 /// Envelope the schedule keeps to: air speed (m/s), climb and descent rates (m/s).
@@ -148,7 +149,7 @@ impl Schedule {
                     let sign = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
                     c.heading += sign * change;
                     c.bank_limit = bank;
-                    let rate = G0 * bank.tan() / c.speed;
+                    let rate = G0 * bank.ptan() / c.speed;
                     change / rate + rng.random_range(15.0..30.0)
                 }
                 // Open-loop throttle change; the speed floats, altitude is held.

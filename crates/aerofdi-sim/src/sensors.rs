@@ -13,6 +13,7 @@
 
 use crate::aero::AirState;
 use crate::atmosphere::G0;
+use crate::pmath::Portable;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -159,7 +160,7 @@ impl Suite {
     /// Measured values at time `time` (s, non-decreasing between calls).
     pub fn measure<R: Rng>(&mut self, time: f64, truth: &Truth, rng: &mut R) -> [f64; 20] {
         if time >= self.next_fix {
-            let a = (-GPS_PERIOD / GPS_TAU).exp();
+            let a = (-GPS_PERIOD / GPS_TAU).pexp();
             let z: f64 = StandardNormal.sample(rng);
             self.gps_walk = a * self.gps_walk + GPS_WALK_SIGMA * (1.0 - a * a).sqrt() * z;
             let z: f64 = StandardNormal.sample(rng);
@@ -188,7 +189,7 @@ mod tests {
     fn level_truth() -> Truth {
         let theta: f64 = 0.03;
         Truth {
-            air_body: [50.0 * theta.cos(), 0.0, 50.0 * theta.sin()],
+            air_body: [50.0 * theta.pcos(), 0.0, 50.0 * theta.psin()],
             air: AirState {
                 tas: 50.0,
                 alpha: theta,
@@ -197,7 +198,7 @@ mod tests {
             },
             euler: [0.0, theta, 1.0],
             rates: [0.0; 3],
-            specific_force: [G0 * theta.sin(), 0.0, -G0 * theta.cos()],
+            specific_force: [G0 * theta.psin(), 0.0, -G0 * theta.pcos()],
             height_agl: 500.0,
             altitude: 900.0,
             inputs: [0.0, 0.0, 0.6, 0.0, 0.0, 5200.0],
@@ -209,10 +210,10 @@ mod tests {
         let t = level_truth();
         let r = ideal(&t);
         assert!(
-            (r[11] - 0.03f64.cos()).abs() < 1e-12,
+            (r[11] - 0.03f64.pcos()).abs() < 1e-12,
             "nz = cos θ in level flight"
         );
-        assert!((r[9] - 0.03f64.sin()).abs() < 1e-12);
+        assert!((r[9] - 0.03f64.psin()).abs() < 1e-12);
         assert!((r[2] - 50.0).abs() < 1e-12 && (r[12] - 500.0).abs() < 1e-12);
         assert!((r[0] - (UPWASH * 0.03f64.to_degrees() + ALPHA_MISALIGN_DEG)).abs() < 1e-9);
         // A pitch rate lowers the local angle of attack at a boom ahead of the CG.

@@ -3,6 +3,7 @@
 //! sinusoidal ridges (wavelengths 1.5–25 km), a smooth stand-in for rolling
 //! countryside that the laser altimeter sees and the GPS altitude does not.
 
+use crate::pmath::Portable;
 use crate::rng::{Stream, stream};
 use rand::RngExt;
 
@@ -35,8 +36,8 @@ impl Terrain {
             let phase = rng.random_range(0.0..std::f64::consts::TAU);
             (
                 relief * weights[i] / total,
-                k * dir.cos(),
-                k * dir.sin(),
+                k * dir.pcos(),
+                k * dir.psin(),
                 phase,
             )
         });
@@ -49,7 +50,7 @@ impl Terrain {
             + self
                 .waves
                 .iter()
-                .map(|&(a, kn, ke, ph)| a * (kn * north + ke * east + ph).sin())
+                .map(|&(a, kn, ke, ph)| a * (kn * north + ke * east + ph).psin())
                 .sum::<f64>()
     }
 }

@@ -9,6 +9,7 @@ use crate::atmosphere::Atmosphere;
 use crate::dynamics::{Inputs, State, evaluate, mat_t_vec};
 use crate::error::SimError;
 use crate::linalg::solve;
+use crate::pmath::Portable;
 
 /// A trimmed flight condition.
 #[derive(Clone, Copy, Debug)]
@@ -36,9 +37,9 @@ pub(crate) struct TrimPoint {
 fn build(z: &[f64; 7], pt: &TrimPoint, wind_ned: [f64; 3], atm: Atmosphere) -> (State, Inputs) {
     let (alpha, beta) = (z[0], z[1]);
     let air = [
-        pt.tas * alpha.cos() * beta.cos(),
-        pt.tas * beta.sin(),
-        pt.tas * alpha.sin() * beta.cos(),
+        pt.tas * alpha.pcos() * beta.pcos(),
+        pt.tas * beta.psin(),
+        pt.tas * alpha.psin() * beta.pcos(),
     ];
     let attitude = State::new([0.0; 3], [0.0; 3], [0.0, alpha, pt.heading], 0.0);
     let w = mat_t_vec(&attitude.body_to_ned(), &wind_ned);

@@ -10,6 +10,7 @@
 //! turbulence (at low altitude MIL-F-8785C gives σ_w = 0.1 W₂₀ with W₂₀ = 15 kt light,
 //! 30 kt moderate, i.e. 0.77 and 1.54 m/s).
 
+use crate::pmath::Portable;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -41,7 +42,7 @@ impl Dryden {
     /// axes (u_g, v_g, w_g), m/s.
     pub fn step<R: Rng>(&mut self, dt: f64, tas: f64, rng: &mut R) -> [f64; 3] {
         let t = SCALE_LENGTH / tas.max(10.0);
-        let a = (-dt / t).exp();
+        let a = (-dt / t).pexp();
         // Unit-intensity white noise through 1/(1+Ts) has variance 1/(2T).
         let drive = ((1.0 - a * a) / (2.0 * t)).sqrt();
         let sigma = self.sigma;
