@@ -9,7 +9,6 @@ use crate::flight::{COLUMNS, Flight, INPUTS, SENSORS, simulate_flight};
 use crate::rng::{Stream, stream};
 use rand::RngExt;
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Nominal flight lengths, in tenths of a second: 2 h 20 min over five training flights
@@ -156,7 +155,7 @@ pub fn write_dataset(dir: &Path, opts: &DatasetOptions) -> Result<DatasetSummary
         let n = &mut numbers[role as usize];
         *n += 1;
         let path = dir.join(format!("{}_{:02}.csv", role.as_str(), n));
-        std::fs::write(&path, csv_text(&flight)).map_err(io(&path))?;
+        std::fs::write(&path, flight.to_csv()).map_err(io(&path))?;
         files.push(DatasetFile {
             path,
             role,
@@ -165,9 +164,7 @@ pub fn write_dataset(dir: &Path, opts: &DatasetOptions) -> Result<DatasetSummary
         });
     }
     let config = dir.join("p92.toml");
-    let mut f = std::fs::File::create(&config).map_err(io(&config))?;
-    f.write_all(config_text(opts.seed).as_bytes())
-        .map_err(io(&config))?;
+    std::fs::write(&config, config_text(opts.seed)).map_err(io(&config))?;
     Ok(DatasetSummary { files, config })
 }
 
@@ -181,27 +178,31 @@ fn push_number(out: &mut String, x: f64, decimals: usize) {
     }
 }
 
-/// The flight as CSV text: a header of [`COLUMNS`] and one row per sample.
-pub(crate) fn csv_text(flight: &Flight) -> String {
-    let cols = flight.columns();
-    let mut out = String::with_capacity(flight.len() * 160);
-    out.push_str(&COLUMNS.join(","));
-    out.push('\n');
-    for row in 0..flight.len() {
-        // time_s from the integer sample index, exact in decimal.
-        let _ = write!(out, "{}.{}", row / 10, row % 10);
-        for (c, decimals) in cols.iter().zip(DECIMALS).skip(1) {
-            out.push(',');
-            push_number(&mut out, c[row], decimals);
-        }
+impl Flight {
+    /// The flight as CSV text, exactly as [`write_dataset`] writes it: a header of
+    /// [`COLUMNS`] and one row per sample, each column with a fixed number of decimals
+    /// finer than its quantisation step.
+    pub fn to_csv(&self) -> String {
+        let cols = self.columns();
+        let mut out = String::with_capacity(self.len() * 160);
+        out.push_str(&COLUMNS.join(","));
         out.push('\n');
+        for row in 0..self.len() {
+            // time_s from the integer sample index, exact in decimal.
+            let _ = write!(out, "{}.{}", row / 10, row % 10);
+            for (c, decimals) in cols.iter().zip(DECIMALS).skip(1) {
+                out.push(',');
+                push_number(&mut out, c[row], decimals);
+            }
+            out.push('\n');
+        }
+        out
     }
-    out
 }
 
 /// Largest fault amplitude to study per sensor, in the sensor's unit.
 ///
-/// α, β and TAS are the paper's Table 5 values (8, 19 and 3 times the RMS error of
+/// α, β and TAS are the paper's Table 5 values (9, 19 and 3 times the RMS error of
 /// their static linear models on this simulated data). The others are sized the same
 /// way, at three to four times the validation RMSE of the sensor's static linear model
 /// (least squares on all other sensors and inputs, five 28-minute training flights of
@@ -210,19 +211,19 @@ pub(crate) fn csv_text(flight: &Flight) -> String {
 /// sensor's noise and bias. The heading has no static linear model (its error exceeds
 /// its spread: ψ integrates the yaw rate), so its bound is a gross heading error.
 const MAX_FAULT: [f64; 14] = [
-    2.0,  // alpha, deg (Table 5; model RMSE 0.26)
+    2.0,  // alpha, deg (Table 5; model RMSE 0.23)
     5.0,  // beta, deg (Table 5; 0.27)
     3.0,  // tas, m/s (Table 5; 1.0)
-    20.0, // phi, deg (6.1: roll angle is weakly tied to the other signals)
-    6.0,  // theta, deg (1.6)
+    20.0, // phi, deg (6.3: roll angle is weakly tied to the other signals)
+    6.0,  // theta, deg (1.5)
     20.0, // psi, deg (no static model; gross heading error)
     2.5,  // p, deg/s (0.61)
-    2.0,  // q, deg/s (0.56)
+    2.0,  // q, deg/s (0.46)
     5.0,  // r, deg/s (1.3)
-    0.03, // nx, g (0.0062)
-    0.03, // ny, g (0.0068)
-    0.25, // nz, g (0.056)
-    80.0, // zlaser, m (20: unmodelled terrain)
+    0.03, // nx, g (0.0063)
+    0.03, // ny, g (0.0067)
+    0.25, // nz, g (0.057)
+    80.0, // zlaser, m (19: unmodelled terrain)
     80.0, // zgps, m (19)
 ];
 
