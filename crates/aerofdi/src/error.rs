@@ -24,6 +24,10 @@ pub enum Error {
     /// The data do not allow identification (too few samples, constant or collinear signals).
     #[error("identification: {0}")]
     Identify(String),
+    /// A fault-injection campaign cannot be run as asked (unknown sensor, no `max_fault`, no
+    /// valid onset, bad setting).
+    #[error("evaluate: {0}")]
+    Evaluate(String),
     /// A figure could not be drawn.
     #[error("figure {path}: {message}")]
     Figure { path: PathBuf, message: String },

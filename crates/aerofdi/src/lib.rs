@@ -4,12 +4,14 @@
 //!
 //! The modules follow the method: [`config`] and [`data`] (flight logs in) → [`identify`] (linear
 //! sensor models, residual covariance and transformation, §7 and §4) → [`model`] (the model file)
-//! → [`report`] (tables and figures). Per-sample residuals, isolation and belief live in the
+//! → [`evaluate`] (fault-injection campaigns, §8–9) → [`report`] (tables, figures, the HTML
+//! report). Per-sample residuals, isolation and belief live in the
 //! `no_std` crate `aerofdi-core`.
 
 pub mod config;
 pub mod data;
 pub mod error;
+pub mod evaluate;
 pub mod identify;
 pub mod model;
 pub mod online;

@@ -31,130 +31,164 @@ fn figure_error(path: &Path) -> impl Fn(String) -> Error + '_ {
     }
 }
 
-/// Fig. 2: one panel per sensor, training and validation RMSE of the nested models along the
-/// entering order, with the chosen size marked.
+/// Fig. 2 written to `path` (see [`rmse_vs_regressors_svg`]).
 pub fn rmse_vs_regressors(model: &Model, path: &Path) -> Result<()> {
+    let svg = rmse_vs_regressors_svg(model).map_err(|e| relocate(e, path))?;
+    std::fs::write(path, svg).map_err(|e| Error::io(path, e))
+}
+
+/// Fig. 3 written to `path` (see [`rmse_per_sensor_svg`]).
+pub fn rmse_per_sensor(model: &Model, path: &Path) -> Result<()> {
+    let svg = rmse_per_sensor_svg(model).map_err(|e| relocate(e, path))?;
+    std::fs::write(path, svg).map_err(|e| Error::io(path, e))
+}
+
+/// A figure error of an SVG drawn in memory, renamed after the file it was meant for.
+fn relocate(e: Error, path: &Path) -> Error {
+    match e {
+        Error::Figure { message, .. } => Error::Figure {
+            path: path.to_path_buf(),
+            message,
+        },
+        other => other,
+    }
+}
+
+/// Fig. 2 as an SVG document: one panel per sensor, training and validation RMSE of the nested
+/// models along the entering order, with the chosen size marked.
+pub fn rmse_vs_regressors_svg(model: &Model) -> Result<String> {
     let n = model.selection.len();
     let cols = 4.min(n.max(1));
     let rows = n.div_ceil(cols);
     let size = (300 * cols as u32, 230 * rows as u32 + 40);
+    let path = Path::new("rmse-vs-regressors.svg");
     let err = figure_error(path);
-    let root = SVGBackend::new(path, size).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let (title, body) = root.split_vertically(40);
-    title
-        .titled(
-            "RMSE of the nested models vs number of regressors (blue: training, red: validation)",
-            ("sans-serif", 18),
-        )
-        .map_err(|e| err(e.to_string()))?;
-    let panels = body.split_evenly((rows, cols));
-    for (s, area) in model.selection.iter().zip(panels.iter()) {
-        let k_max = s.train_rmse_by_size.len().saturating_sub(1).max(1);
-        let y_max = s
-            .train_rmse_by_size
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let (title, body) = root.split_vertically(40);
+        title
+            .titled(
+                "RMSE of the nested models vs number of regressors (blue: training, red: validation)",
+                ("sans-serif", 18),
+            )
+            .map_err(|e| err(e.to_string()))?;
+        let panels = body.split_evenly((rows, cols));
+        for (s, area) in model.selection.iter().zip(panels.iter()) {
+            let k_max = s.train_rmse_by_size.len().saturating_sub(1).max(1);
+            let y_max = s
+                .train_rmse_by_size
+                .iter()
+                .chain(&s.validation_rmse_by_size)
+                .fold(0.0f64, |m, &v| m.max(v))
+                .max(1e-6)
+                * 1.05;
+            let mut chart = ChartBuilder::on(area)
+                .caption(&s.sensor, ("sans-serif", 15))
+                .margin(8)
+                .x_label_area_size(30)
+                .y_label_area_size(45)
+                .build_cartesian_2d(0f64..k_max as f64, 0f64..y_max)
+                .map_err(|e| err(e.to_string()))?;
+            chart
+                .configure_mesh()
+                .x_desc("regressors")
+                .y_desc("RMSE")
+                .x_labels(k_max.min(10) + 1)
+                .x_label_formatter(&|x| format!("{x:.0}"))
+                .draw()
+                .map_err(|e| err(e.to_string()))?;
+            for (values, color) in [
+                (&s.train_rmse_by_size, TRAIN),
+                (&s.validation_rmse_by_size, VALIDATION),
+            ] {
+                let points: Vec<(f64, f64)> = values
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &v)| (k as f64, v))
+                    .collect();
+                chart
+                    .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
+                    .map_err(|e| err(e.to_string()))?;
+                chart
+                    .draw_series(points.iter().map(|&p| Circle::new(p, 2, color.filled())))
+                    .map_err(|e| err(e.to_string()))?;
+            }
+            let chosen = s.regressors.len() as f64;
+            chart
+                .draw_series(std::iter::once(PathElement::new(
+                    vec![(chosen, 0.0), (chosen, y_max)],
+                    BLACK.mix(0.4).stroke_width(1),
+                )))
+                .map_err(|e| err(e.to_string()))?;
+        }
+        root.present().map_err(|e| err(e.to_string()))?;
+    }
+    Ok(svg)
+}
+
+/// Fig. 3 as an SVG document: training and validation RMSE of each sensor's chosen model, as
+/// grouped bars.
+pub fn rmse_per_sensor_svg(model: &Model) -> Result<String> {
+    let n = model.selection.len();
+    let path = Path::new("rmse-per-sensor.svg");
+    let err = figure_error(path);
+    let width = (115 * n as u32 + 140).max(500);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (width, 420)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+        let y_max = model
+            .selection
             .iter()
-            .chain(&s.validation_rmse_by_size)
-            .fold(0.0f64, |m, &v| m.max(v))
+            .flat_map(|s| [Some(s.train_rmse), s.validation_rmse])
+            .flatten()
+            .fold(0.0f64, f64::max)
             .max(1e-6)
-            * 1.05;
-        let mut chart = ChartBuilder::on(area)
-            .caption(&s.sensor, ("sans-serif", 15))
-            .margin(8)
-            .x_label_area_size(30)
-            .y_label_area_size(45)
-            .build_cartesian_2d(0f64..k_max as f64, 0f64..y_max)
+            * 1.1;
+        let names: Vec<String> = model.selection.iter().map(|s| s.sensor.clone()).collect();
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                "RMSE of each sensor's model (blue: training, red: validation; normalised units)",
+                ("sans-serif", 16),
+            )
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(55)
+            .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..y_max)
             .map_err(|e| err(e.to_string()))?;
         chart
             .configure_mesh()
-            .x_desc("regressors")
+            .disable_x_mesh()
+            .x_labels(n)
+            .x_label_formatter(&|x| {
+                let k = x.round();
+                if (x - k).abs() < 1e-6 && k >= 0.0 {
+                    names.get(k as usize).cloned().unwrap_or_default()
+                } else {
+                    String::new()
+                }
+            })
+            .x_label_style(("sans-serif", 11))
             .y_desc("RMSE")
-            .x_labels(k_max.min(10) + 1)
-            .x_label_formatter(&|x| format!("{x:.0}"))
             .draw()
             .map_err(|e| err(e.to_string()))?;
-        for (values, color) in [
-            (&s.train_rmse_by_size, TRAIN),
-            (&s.validation_rmse_by_size, VALIDATION),
-        ] {
-            let points: Vec<(f64, f64)> = values
-                .iter()
-                .enumerate()
-                .map(|(k, &v)| (k as f64, v))
-                .collect();
-            chart
-                .draw_series(LineSeries::new(points.clone(), color.stroke_width(2)))
-                .map_err(|e| err(e.to_string()))?;
-            chart
-                .draw_series(points.iter().map(|&p| Circle::new(p, 2, color.filled())))
-                .map_err(|e| err(e.to_string()))?;
-        }
-        let chosen = s.regressors.len() as f64;
-        chart
-            .draw_series(std::iter::once(PathElement::new(
-                vec![(chosen, 0.0), (chosen, y_max)],
-                BLACK.mix(0.4).stroke_width(1),
-            )))
-            .map_err(|e| err(e.to_string()))?;
-    }
-    root.present().map_err(|e| err(e.to_string()))
-}
-
-/// Fig. 3: training and validation RMSE of each sensor's chosen model, as grouped bars.
-pub fn rmse_per_sensor(model: &Model, path: &Path) -> Result<()> {
-    let n = model.selection.len();
-    let err = figure_error(path);
-    let width = (115 * n as u32 + 140).max(500);
-    let root = SVGBackend::new(path, (width, 420)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
-    let y_max = model
-        .selection
-        .iter()
-        .flat_map(|s| [Some(s.train_rmse), s.validation_rmse])
-        .flatten()
-        .fold(0.0f64, f64::max)
-        .max(1e-6)
-        * 1.1;
-    let names: Vec<String> = model.selection.iter().map(|s| s.sensor.clone()).collect();
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "RMSE of each sensor's model (blue: training, red: validation; normalised units)",
-            ("sans-serif", 16),
-        )
-        .margin(10)
-        .x_label_area_size(40)
-        .y_label_area_size(55)
-        .build_cartesian_2d(-0.5f64..(n as f64 - 0.5), 0f64..y_max)
-        .map_err(|e| err(e.to_string()))?;
-    chart
-        .configure_mesh()
-        .disable_x_mesh()
-        .x_labels(n)
-        .x_label_formatter(&|x| {
-            let k = x.round();
-            if (x - k).abs() < 1e-6 && k >= 0.0 {
-                names.get(k as usize).cloned().unwrap_or_default()
-            } else {
-                String::new()
+        for (k, s) in model.selection.iter().enumerate() {
+            let x = k as f64;
+            let mut bars = vec![Rectangle::new(
+                [(x - 0.38, 0.0), (x - 0.02, s.train_rmse)],
+                TRAIN.filled(),
+            )];
+            if let Some(v) = s.validation_rmse {
+                bars.push(Rectangle::new(
+                    [(x + 0.02, 0.0), (x + 0.38, v)],
+                    VALIDATION.filled(),
+                ));
             }
-        })
-        .x_label_style(("sans-serif", 11))
-        .y_desc("RMSE")
-        .draw()
-        .map_err(|e| err(e.to_string()))?;
-    for (k, s) in model.selection.iter().enumerate() {
-        let x = k as f64;
-        let mut bars = vec![Rectangle::new(
-            [(x - 0.38, 0.0), (x - 0.02, s.train_rmse)],
-            TRAIN.filled(),
-        )];
-        if let Some(v) = s.validation_rmse {
-            bars.push(Rectangle::new(
-                [(x + 0.02, 0.0), (x + 0.38, v)],
-                VALIDATION.filled(),
-            ));
+            chart.draw_series(bars).map_err(|e| err(e.to_string()))?;
         }
-        chart.draw_series(bars).map_err(|e| err(e.to_string()))?;
+        root.present().map_err(|e| err(e.to_string()))?;
     }
-    root.present().map_err(|e| err(e.to_string()))
+    Ok(svg)
 }

@@ -1,7 +1,9 @@
 //! What a person reads: text tables of a fitted model (the paper's Tables 3–4 and the numbers of
 //! Fig. 3) and SVG figures.
 
+pub mod campaign_figures;
 pub mod figures;
+pub mod html;
 
 use std::fmt::Write;
 

@@ -1,0 +1,117 @@
+//! `aerofdi evaluate`: fault-injection campaigns on evaluation flights and their report (§8–9).
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// Model file written by `aerofdi fit`.
+    #[arg(long)]
+    pub model: PathBuf,
+    /// Evaluation flights (read with the model's columns, time and sample rule).
+    #[arg(long, required = true, num_args = 1..)]
+    pub flights: Vec<PathBuf>,
+    /// Output directory (CSV files, SVG figures, report.html).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Faulty sensors, comma-separated; default: every sensor with a max_fault.
+    #[arg(long, value_delimiter = ',')]
+    pub sensors: Vec<String>,
+    /// Fault amplitudes per sensor: linspace(-A_M, A_M, N).
+    #[arg(long, default_value_t = 50)]
+    pub amplitudes: usize,
+    /// Fault onsets per evaluation flight (online campaign).
+    #[arg(long, default_value_t = 10)]
+    pub onsets: usize,
+    /// Observation window after an onset, seconds.
+    #[arg(long, default_value_t = 10.0)]
+    pub window_s: f64,
+    /// Skip the online campaign and the belief traces.
+    #[arg(long)]
+    pub skip_online: bool,
+    /// A_M of a sensor, `name=value` in its unit (overrides the model's max_fault).
+    #[arg(long, num_args = 1..)]
+    pub max_fault: Vec<String>,
+    /// Method of the belief traces: maha-pr, maha-tr, rbe-pr or rbe-tr.
+    #[arg(long, default_value = "rbe-pr")]
+    pub trace_method: String,
+    /// Do not measure times, so that the same inputs give byte-identical outputs.
+    #[arg(long)]
+    pub no_timing: bool,
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let model = aerofdi::Model::read(&args.model)?;
+    let mut max_fault = Vec::new();
+    for item in &args.max_fault {
+        let Some((name, value)) = item.split_once('=') else {
+            bail!("--max-fault `{item}`: expected name=value");
+        };
+        let value: f64 = value
+            .trim()
+            .parse()
+            .with_context(|| format!("--max-fault `{item}`: `{value}` is not a number"))?;
+        max_fault.push((name.trim().to_string(), value));
+    }
+    let trace_method: aerofdi_core::Method = args
+        .trace_method
+        .parse()
+        .with_context(|| format!("--trace-method `{}`", args.trace_method))?;
+    let settings = aerofdi::evaluate::Settings {
+        sensors: args.sensors.clone(),
+        max_fault,
+        amplitudes: args.amplitudes,
+        onsets: args.onsets,
+        window_s: args.window_s,
+        online: !args.skip_online,
+        trace_method,
+        measure_time: !args.no_timing,
+    };
+    let loading = Instant::now();
+    let flights = aerofdi::evaluate::read_flights(&model, &args.flights)?;
+    let load_s = loading.elapsed().as_secs_f64();
+
+    // Hidden when stderr is not a terminal.
+    let bar = ProgressBar::with_draw_target(Some(6), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{pos}/{len}] {msg}")
+            .context("progress bar template")?,
+    );
+    let started = Instant::now();
+    let evaluation = aerofdi::evaluate::evaluate(&model, &flights, &settings, &|stage| {
+        bar.inc(1);
+        bar.set_message(stage.to_string());
+    })?;
+    bar.set_message("report");
+    let files = aerofdi::report::html::write_report(&evaluation, &model, &args.out)?;
+    bar.finish_and_clear();
+    let total_s = started.elapsed().as_secs_f64();
+
+    let samples: usize = flights.iter().map(|f| f.used_rows()).sum();
+    println!(
+        "{} evaluation flight(s), {samples} used samples, loaded in {load_s:.3} s",
+        flights.len()
+    );
+    println!(
+        "{} sensor(s) x {} amplitudes x 4 methods",
+        evaluation.faults.len(),
+        settings.amplitudes
+    );
+    if let Some(t) = &evaluation.timings {
+        println!(
+            "projections {:.3} s, offline campaign {:.3} s{}",
+            t.projections_s,
+            t.offline_s,
+            t.online_s
+                .map_or(String::new(), |s| format!(", online campaign {s:.3} s"))
+        );
+    }
+    println!("campaigns and report in {total_s:.3} s");
+    for f in files {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}

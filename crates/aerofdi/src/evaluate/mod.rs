@@ -1,0 +1,630 @@
+//! Fault-injection campaigns on evaluation flights (§8–9): which sensor each method isolates, how
+//! well it estimates the amplitude and how fast the Bayesian bank declares, as functions of the
+//! fault amplitude.
+//!
+//! * [`offline`]: step faults on every used sample, FIP (eq 48) and RFRE (eq 49), through the
+//!   projection fast path of [`fast`];
+//! * [`online`]: the bank started at equally spaced onsets, isolation delay (eq 50), and the belief
+//!   traces of Fig. 10–12;
+//! * [`evaluate`] runs both on a model and its flights, [`Evaluation`] holds the results and
+//!   writes the CSV files; `report::html` turns them into the report.
+//!
+//! Everything is deterministic: the same model, flights and [`Settings`] give the same results
+//! bit for bit (parallel partial sums are added in a fixed order), except the measured times,
+//! which are only taken when [`Settings::measure_time`] is set.
+
+pub mod fast;
+pub mod offline;
+pub mod online;
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
+
+use self::fast::Projector;
+use self::offline::OfflinePoint;
+use self::online::{FlightResiduals, OnlinePoint, Runner, Trace};
+use crate::config::{Config, DataConfig, DetectionConfig, InputConfig, SensorConfig};
+use crate::data::Flight;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::online::{ModelBuffers, core_error};
+
+/// What to inject and how to observe it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// Faulty sensors by name; empty: every sensor with a `max_fault`.
+    pub sensors: Vec<String>,
+    /// `A_M` overrides by sensor name, in the sensor's unit.
+    pub max_fault: Vec<(String, f64)>,
+    /// Amplitudes per sensor, `linspace(−A_M, A_M, amplitudes)` (§8: 50).
+    pub amplitudes: usize,
+    /// Onsets per evaluation flight (§9: 10).
+    pub onsets: usize,
+    /// Observation window after an onset, seconds (§9: 10 s).
+    pub window_s: f64,
+    /// Run the online campaign (and the traces).
+    pub online: bool,
+    /// Method of the belief traces (Fig. 10–12: RBE-Pr).
+    pub trace_method: Method,
+    /// Measure times (Table 1 and the campaign); the outputs are then no longer reproducible.
+    pub measure_time: bool,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            sensors: Vec::new(),
+            max_fault: Vec::new(),
+            amplitudes: 50,
+            onsets: 10,
+            window_s: 10.0,
+            online: true,
+            trace_method: Method::RbePr,
+            measure_time: true,
+        }
+    }
+}
+
+/// One faulty sensor of the campaign.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fault {
+    /// Index in model order.
+    pub sensor: usize,
+    pub name: String,
+    pub unit: String,
+    /// `A_M`, in the sensor's unit.
+    pub max_fault: f64,
+    /// The campaign's amplitudes, `linspace(−A_M, A_M, N)`.
+    pub amplitudes: Vec<f64>,
+    /// Fault-free residual standard deviation in the sensor's unit, `σ_i √S_r,ii`.
+    pub residual_std: f64,
+}
+
+impl Fault {
+    /// The amplitudes of the belief traces: `±A_M`, `±A_M/2`, `±σ_i √S_r,ii` (Fig. 10–12).
+    pub fn trace_amplitudes(&self) -> [f64; 6] {
+        let (a, s) = (self.max_fault, self.residual_std);
+        [a, a / 2.0, s, -s, -a / 2.0, -a]
+    }
+}
+
+/// An evaluation flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlightSummary {
+    pub path: PathBuf,
+    pub rows: usize,
+    pub used_rows: usize,
+    /// Times of the online onsets, seconds.
+    pub onset_times: Vec<f64>,
+}
+
+/// Measured times; only with [`Settings::measure_time`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timings {
+    /// The per-sample projections of all flights, seconds.
+    pub projections_s: f64,
+    /// The offline campaign on them, seconds.
+    pub offline_s: f64,
+    /// The online campaign, seconds.
+    pub online_s: Option<f64>,
+    /// Per method (in [`Method::ALL`] order): load + isolate + bank update of one raw sample by
+    /// the core, nanoseconds (the best of three passes over the evaluation samples).
+    pub per_sample_ns: [f64; 4],
+}
+
+/// The results of [`evaluate`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    pub settings: Settings,
+    pub faults: Vec<Fault>,
+    pub flights: Vec<FlightSummary>,
+    /// Observation window in samples.
+    pub window_samples: usize,
+    /// Sample time, seconds.
+    pub sample_time: f64,
+    /// Offline points, ordered sensor, amplitude, method.
+    pub offline: Vec<OfflinePoint>,
+    /// Online points, ordered method, sensor, amplitude; `None` when skipped.
+    pub online: Option<Vec<OnlinePoint>>,
+    /// Belief traces, ordered sensor, amplitude (as [`Fault::trace_amplitudes`]).
+    pub traces: Vec<Trace>,
+    /// Sizes of the core's state per method: `(model storage, per-sample state)` in `f64`s.
+    pub storage: (usize, usize),
+    pub timings: Option<Timings>,
+}
+
+/// A configuration that reads flights with the columns, time, sample time and sample rule the
+/// model records (the settings of identification, the bank and the detector come from the model).
+pub fn flight_config(model: &Model) -> Config {
+    Config {
+        name: model.name.clone(),
+        data: DataConfig {
+            time_column: model.time_column.clone(),
+            sample_time: model.sample_time,
+            use_when: model.sample_rule.clone(),
+        },
+        sensors: model
+            .sensors
+            .iter()
+            .map(|s| SensorConfig {
+                name: s.name.clone(),
+                unit: s.unit.clone(),
+                max_fault: s.max_fault,
+            })
+            .collect(),
+        inputs: model
+            .inputs
+            .iter()
+            .map(|s| InputConfig {
+                name: s.name.clone(),
+                unit: s.unit.clone(),
+            })
+            .collect(),
+        stepwise: model.stepwise.clone(),
+        bayes: model.bayes.clone(),
+        detection: DetectionConfig {
+            false_alarm_rate: model.detection.false_alarm_rate,
+            persistence_m: model.detection.persistence_m,
+            persistence_n: model.detection.persistence_n,
+        },
+    }
+}
+
+/// Reads evaluation flights with [`flight_config`].
+pub fn read_flights(model: &Model, paths: &[PathBuf]) -> Result<Vec<Flight>> {
+    crate::data::read_flights(paths, &flight_config(model))
+}
+
+/// `W = I − W_x`, row-major.
+pub fn w_matrix(model: &Model) -> Vec<f64> {
+    let n = model.n_x();
+    let mut w = Model::flat(&model.wx);
+    for (k, v) in w.iter_mut().enumerate() {
+        *v = if k / n == k % n { 1.0 - *v } else { -*v };
+    }
+    w
+}
+
+/// The faulty sensors of `settings` with their `A_M` and amplitudes.
+pub fn faults(model: &Model, settings: &Settings) -> Result<Vec<Fault>> {
+    let err = |m: String| Error::Evaluate(m);
+    if settings.amplitudes < 2 {
+        return Err(err(format!(
+            "at least 2 amplitudes are needed, got {}",
+            settings.amplitudes
+        )));
+    }
+    let names: Vec<&str> = model.sensors.iter().map(|s| s.name.as_str()).collect();
+    let index = |name: &str| {
+        names.iter().position(|n| *n == name).ok_or_else(|| {
+            err(format!(
+                "`{name}` is not a sensor of the model; its sensors are: {}",
+                names.join(", ")
+            ))
+        })
+    };
+    let mut max_fault: Vec<Option<f64>> = model.sensors.iter().map(|s| s.max_fault).collect();
+    for (name, value) in &settings.max_fault {
+        if !(value.is_finite() && *value > 0.0) {
+            return Err(err(format!(
+                "max fault of `{name}` must be a positive number, got {value}"
+            )));
+        }
+        max_fault[index(name)?] = Some(*value);
+    }
+    let chosen: Vec<usize> = if settings.sensors.is_empty() {
+        (0..names.len())
+            .filter(|&i| max_fault[i].is_some())
+            .collect()
+    } else {
+        let mut chosen = Vec::new();
+        for name in &settings.sensors {
+            let i = index(name)?;
+            if chosen.contains(&i) {
+                return Err(err(format!("sensor `{name}` is listed twice")));
+            }
+            chosen.push(i);
+        }
+        chosen
+    };
+    if chosen.is_empty() {
+        return Err(err(
+            "no sensor has a max_fault: give the sensors and their A_M (--max-fault name=value)"
+                .into(),
+        ));
+    }
+    chosen
+        .into_iter()
+        .map(|i| {
+            let a_max = max_fault[i].ok_or_else(|| {
+                err(format!(
+                    "sensor `{}` has no max_fault: give one with --max-fault {}=value",
+                    names[i], names[i]
+                ))
+            })?;
+            let s = &model.sensors[i];
+            Ok(Fault {
+                sensor: i,
+                name: s.name.clone(),
+                unit: s.unit.clone(),
+                max_fault: a_max,
+                amplitudes: offline::amplitudes(a_max, settings.amplitudes),
+                residual_std: s.std * model.residual_covariance[i][i].sqrt(),
+            })
+        })
+        .collect()
+}
+
+/// Runs the campaigns of `settings` with `model` on `flights` (read with [`read_flights`]).
+/// `progress` is told the name of each stage as it starts.
+pub fn evaluate(
+    model: &Model,
+    flights: &[Flight],
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> Result<Evaluation> {
+    let (n, m) = (model.n_x(), model.n_u());
+    let faults = faults(model, settings)?;
+    if flights.is_empty() {
+        return Err(Error::Evaluate("no evaluation flight given".into()));
+    }
+    for f in flights {
+        if f.n_x != n || f.n_u != m {
+            return Err(Error::Evaluate(format!(
+                "{}: read with {} sensors and {} inputs, the model has {n} and {m}",
+                f.path.display(),
+                f.n_x,
+                f.n_u
+            )));
+        }
+    }
+    if !(settings.window_s.is_finite() && settings.window_s > 0.0) {
+        return Err(Error::Evaluate(format!(
+            "the observation window must be a positive number of seconds, got {}",
+            settings.window_s
+        )));
+    }
+    if settings.online && settings.onsets == 0 {
+        return Err(Error::Evaluate(
+            "at least 1 onset per flight is needed".into(),
+        ));
+    }
+    let window = ((settings.window_s / model.sample_time).round() as usize).max(1);
+
+    progress("fault-free residuals and projections");
+    let buffers = ModelBuffers::new(model);
+    let mut storage = buffers.model_storage();
+    let core = buffers.prepare(&mut storage)?;
+    let projector = Projector::new(model)?;
+    let started = Instant::now();
+    let total: usize = flights.iter().map(|f| f.used_rows()).sum();
+    let mut projections = projector.projections(total);
+    let mut frame_buf = vec![0.0; Frame::len(n, m)];
+    let mut frame = Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
+    let mut residuals = Vec::with_capacity(flights.len());
+    for f in flights {
+        let mut res = FlightResiduals {
+            time: Vec::with_capacity(f.used_rows()),
+            row: Vec::with_capacity(f.used_rows()),
+            r0: Vec::with_capacity(f.used_rows() * n),
+        };
+        for k in f.used_indices() {
+            // A non-finite sample leaves an unusable frame: keep it as NaN, never isolated.
+            let valid = core
+                .load(&mut frame, f.x_row(k), f.u_row(k))
+                .map_err(core_error)?;
+            let start = res.r0.len();
+            res.r0.extend_from_slice(frame.residual());
+            if valid != aerofdi_core::Validity::Finite {
+                res.r0[start..].fill(f64::NAN);
+            }
+            projections.push(&projector, &res.r0[start..])?;
+            res.time.push(f.time[k]);
+            res.row.push(k);
+        }
+        residuals.push(res);
+    }
+    let projections_s = started.elapsed().as_secs_f64();
+
+    progress("offline campaign");
+    let started = Instant::now();
+    let fault_list: Vec<(usize, Vec<f64>)> = faults
+        .iter()
+        .map(|f| (f.sensor, f.amplitudes.clone()))
+        .collect();
+    let offline = offline::campaign(&projector, &projections, &fault_list);
+    let offline_s = started.elapsed().as_secs_f64();
+
+    let w = w_matrix(model);
+    let runner = Runner::new(core, model, &w);
+    let mut summaries: Vec<FlightSummary> = flights
+        .iter()
+        .map(|f| FlightSummary {
+            path: f.path.clone(),
+            rows: f.rows(),
+            used_rows: f.used_rows(),
+            onset_times: Vec::new(),
+        })
+        .collect();
+    let (mut online, mut online_s, mut traces) = (None, None, Vec::new());
+    if settings.online {
+        progress("online campaign");
+        let started = Instant::now();
+        let mut with_onsets = Vec::with_capacity(residuals.len());
+        for (res, summary) in residuals.iter().zip(&mut summaries) {
+            let onsets = res.onsets(window, settings.onsets);
+            summary.onset_times = onsets.iter().map(|&s| res.time[s]).collect();
+            with_onsets.push((res.clone(), onsets));
+        }
+        if with_onsets.iter().all(|(_, o)| o.is_empty()) {
+            return Err(Error::Evaluate(format!(
+                "no flight has {window} consecutive used samples ({} s) for an onset",
+                settings.window_s
+            )));
+        }
+        online = Some(runner.campaign(&with_onsets, &fault_list, window)?);
+        online_s = Some(started.elapsed().as_secs_f64());
+
+        progress("belief traces");
+        let first = &residuals[0];
+        let onset = first.onset_at(window, 0.5).ok_or_else(|| {
+            Error::Evaluate(format!(
+                "{}: no {window} consecutive used samples for the belief traces",
+                flights[0].path.display()
+            ))
+        })?;
+        for f in &faults {
+            for a in f.trace_amplitudes() {
+                traces.push(runner.trace(
+                    first,
+                    settings.trace_method,
+                    f.sensor,
+                    a,
+                    onset,
+                    window,
+                )?);
+            }
+        }
+    }
+
+    let timings = if settings.measure_time {
+        progress("Table 1 timing");
+        let mut per_sample_ns = [0.0; 4];
+        for method in Method::ALL {
+            per_sample_ns[method.index()] = time_per_sample(&buffers, model, flights, method)?;
+        }
+        Some(Timings {
+            projections_s,
+            offline_s,
+            online_s,
+            per_sample_ns,
+        })
+    } else {
+        None
+    };
+
+    Ok(Evaluation {
+        settings: settings.clone(),
+        faults,
+        flights: summaries,
+        window_samples: window,
+        sample_time: model.sample_time,
+        offline,
+        online,
+        traces,
+        storage: (
+            aerofdi_core::Model::storage_len(n, m),
+            Frame::len(n, m) + 2 * n,
+        ),
+        timings,
+    })
+}
+
+/// Best of three passes of load + isolate + bank update over the used samples, ns per sample.
+fn time_per_sample(
+    buffers: &ModelBuffers,
+    model: &Model,
+    flights: &[Flight],
+    method: Method,
+) -> Result<f64> {
+    let (n, m) = (model.n_x(), model.n_u());
+    let mut storage = buffers.model_storage();
+    let core = buffers.prepare(&mut storage)?;
+    let mut frame_buf = vec![0.0; Frame::len(n, m)];
+    let mut frame = Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
+    let (mut errors, mut bank_buf) = (vec![0.0; n], vec![0.0; n]);
+    let alpha = if method.is_distance() {
+        model.bayes.alpha_distance
+    } else {
+        DEFAULT_ALPHA
+    };
+    let mut bank =
+        BeliefBank::new(&mut bank_buf, alpha, model.bayes.threshold).map_err(core_error)?;
+    let scaling = match method {
+        Method::MahaPr => Scaling::ByMean(&model.calibration.mean_distance_maha_pr),
+        Method::MahaTr => Scaling::ByMean(&model.calibration.mean_distance_maha_tr),
+        Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
+    };
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let mut count = 0usize;
+        let started = Instant::now();
+        for f in flights {
+            for k in f.used_indices() {
+                core.load(&mut frame, f.x_row(k), f.u_row(k))
+                    .map_err(core_error)?;
+                if core
+                    .isolate(method, &frame, &mut errors)
+                    .map_err(core_error)?
+                    .is_some()
+                {
+                    bank.update(&errors, scaling).map_err(core_error)?;
+                }
+                count += 1;
+            }
+        }
+        let ns = started.elapsed().as_secs_f64() * 1e9 / count.max(1) as f64;
+        best = best.min(ns);
+        std::hint::black_box(bank.declared());
+    }
+    Ok(best)
+}
+
+/// `f64` formatted for the CSV files: shortest round-trip text, deterministic.
+fn num(v: f64) -> String {
+    format!("{v}")
+}
+
+fn opt(v: Option<f64>) -> String {
+    v.map(num).unwrap_or_default()
+}
+
+impl Evaluation {
+    /// The name of sensor `i` in the campaign.
+    pub fn sensor_name(&self, i: usize) -> &str {
+        self.faults
+            .iter()
+            .find(|f| f.sensor == i)
+            .map_or("?", |f| f.name.as_str())
+    }
+
+    /// `offline.csv`: `method,sensor,amplitude,fip_percent,rfre_percent`.
+    pub fn offline_csv(&self) -> String {
+        let mut out = String::from("method,sensor,amplitude,fip_percent,rfre_percent\n");
+        for p in &self.offline {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{}",
+                p.method,
+                self.sensor_name(p.sensor),
+                num(p.amplitude),
+                num(p.fip_percent()),
+                opt(p.rfre_percent())
+            );
+        }
+        out
+    }
+
+    /// `online.csv`: `method,sensor,amplitude,mean_delay_s,isolated_percent,wrong_percent`.
+    pub fn online_csv(&self) -> Option<String> {
+        let points = self.online.as_ref()?;
+        let mut out =
+            String::from("method,sensor,amplitude,mean_delay_s,isolated_percent,wrong_percent\n");
+        for p in points {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{}",
+                p.method,
+                self.sensor_name(p.sensor),
+                num(p.amplitude),
+                opt(p.mean_delay_s()),
+                num(p.isolated_percent()),
+                num(p.wrong_percent())
+            );
+        }
+        Some(out)
+    }
+
+    /// `traces.csv`: `method,sensor,amplitude,onset_time_s,time_s,belief` (time since the onset).
+    pub fn traces_csv(&self) -> String {
+        let mut out = String::from("method,sensor,amplitude,onset_time_s,time_s,belief\n");
+        for t in &self.traces {
+            for &(time, belief) in &t.points {
+                let _ = writeln!(
+                    out,
+                    "{},{},{},{},{},{}",
+                    t.method,
+                    self.sensor_name(t.sensor),
+                    num(t.amplitude),
+                    num(t.onset_time),
+                    num(time),
+                    num(belief)
+                );
+            }
+        }
+        out
+    }
+
+    /// The FIP curve of `method` on sensor `i`: `(A, FIP)` by increasing `A`.
+    pub fn fip_curve(&self, method: Method, i: usize) -> Vec<(f64, f64)> {
+        self.offline
+            .iter()
+            .filter(|p| p.method == method && p.sensor == i)
+            .map(|p| (p.amplitude, p.fip_percent()))
+            .collect()
+    }
+
+    /// The criterion of Table 5 per sensor and method: the smallest `|A|` from which the FIP stays
+    /// at or above `level` percent, `(negative side, positive side)`.
+    pub fn min_amplitudes(&self, level: f64) -> Vec<(usize, Method, Option<f64>, Option<f64>)> {
+        let mut rows = Vec::new();
+        for f in &self.faults {
+            for method in Method::ALL {
+                let (neg, pos) = offline::min_amplitude(&self.fip_curve(method, f.sensor), level);
+                rows.push((f.sensor, method, neg, pos));
+            }
+        }
+        rows
+    }
+
+    /// `min_amplitude.csv`: `sensor,method,level_percent,negative,positive` (empty: never).
+    pub fn min_amplitude_csv(&self, level: f64) -> String {
+        let mut out = String::from("sensor,method,level_percent,negative,positive\n");
+        for (i, method, neg, pos) in self.min_amplitudes(level) {
+            let _ = writeln!(
+                out,
+                "{},{method},{},{},{}",
+                self.sensor_name(i),
+                num(level),
+                opt(neg.map(|a| -a)),
+                opt(pos)
+            );
+        }
+        out
+    }
+
+    /// `table1.csv`: `method,model_storage_f64,state_f64,ns_per_sample` (empty without timing).
+    pub fn table1_csv(&self) -> String {
+        let mut out = String::from("method,model_storage_f64,state_f64,ns_per_sample\n");
+        for method in Method::ALL {
+            let ns = self
+                .timings
+                .as_ref()
+                .map(|t| format!("{:.1}", t.per_sample_ns[method.index()]));
+            let _ = writeln!(
+                out,
+                "{method},{},{},{}",
+                self.storage.0,
+                self.storage.1,
+                ns.unwrap_or_default()
+            );
+        }
+        out
+    }
+
+    /// Writes the CSV files into `dir` (created if needed) and returns their paths.
+    pub fn write_csv(&self, dir: &Path) -> Result<Vec<PathBuf>> {
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let mut files = vec![
+            ("offline.csv", Some(self.offline_csv())),
+            ("online.csv", self.online_csv()),
+            ("min_amplitude.csv", Some(self.min_amplitude_csv(80.0))),
+            ("table1.csv", Some(self.table1_csv())),
+        ];
+        if self.online.is_some() {
+            files.push(("traces.csv", Some(self.traces_csv())));
+        }
+        let mut written = Vec::new();
+        for (name, text) in files {
+            if let Some(text) = text {
+                let path = dir.join(name);
+                std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
+                written.push(path);
+            }
+        }
+        Ok(written)
+    }
+}

@@ -1,0 +1,344 @@
+//! The online campaign (§9) and the belief traces (Fig. 10–12): a step fault injected at an onset
+//! `k_f`, the Bayesian bank of §5 (eq 40–43) started at `k_f` (ideal detection), and the isolation
+//! delay of eq 50, the time from `k_f` until the faulty sensor's belief first reaches the
+//! declaration threshold.
+//!
+//! Every sample goes through the core itself: `r = r₀ + a·w_i` is loaded with
+//! `Model::load_residual`, isolated with `Model::isolate` and fed to a `BeliefBank` with the
+//! method's scaling (§5.2.1 by the mean fault-free distance, §5.2.2 by the second-smallest
+//! error), exactly as the core's `Monitor` does after `trigger()`.
+//!
+//! **Onsets.** A valid onset is a used sample followed by a full observation window of
+//! `window` samples (the onset included), all used and consecutive rows: one contiguous run of
+//! used samples. The `count` onsets of a flight are equally spaced over its valid onsets (the
+//! `(2k+1)/(2·count)` quantiles of their list, so distinct whenever there are at least `count`).
+//! **Delay.** `t(k) − t(k_f)` of the first window sample `k` after whose update the faulty
+//! sensor's belief is at or above the threshold; the onset itself is the bank's first update, so
+//! a delay of 0 s means it was declared on the onset sample. Onsets where it never gets there are
+//! "not isolated" and left out of the mean (the paper sets them to "a very large value").
+//! **Wrong isolation.** The bank declared another sensor (the first to reach the threshold, core
+//! rules) before or on the sample the faulty one reached it, or within the window if it never did.
+
+use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
+use rayon::prelude::*;
+
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::online::core_error;
+
+/// The fault-free primary residuals of one flight's used samples, in normalised units.
+#[derive(Debug, Clone)]
+pub struct FlightResiduals {
+    /// Time of each used sample, seconds.
+    pub time: Vec<f64>,
+    /// Row of each used sample in the flight.
+    pub row: Vec<usize>,
+    /// `r₀`, row-major `used × n`.
+    pub r0: Vec<f64>,
+}
+
+impl FlightResiduals {
+    /// Number of used samples.
+    pub fn len(&self) -> usize {
+        self.row.len()
+    }
+
+    /// Whether there is no used sample.
+    pub fn is_empty(&self) -> bool {
+        self.row.is_empty()
+    }
+
+    /// Indices (into the used samples) of the valid onsets for a window of `window` samples.
+    pub fn valid_onsets(&self, window: usize) -> Vec<usize> {
+        let w = window.max(1);
+        (0..self.len().saturating_sub(w - 1))
+            .filter(|&s| self.row[s + w - 1] == self.row[s] + w - 1)
+            .collect()
+    }
+
+    /// `count` equally spaced valid onsets (see the module docs); fewer if there are fewer.
+    pub fn onsets(&self, window: usize, count: usize) -> Vec<usize> {
+        let valid = self.valid_onsets(window);
+        if valid.len() <= count {
+            return valid;
+        }
+        (0..count)
+            .map(|k| valid[(2 * k + 1) * valid.len() / (2 * count)])
+            .collect()
+    }
+
+    /// The valid onset nearest to `fraction` of the flight's used time span (earlier on ties).
+    pub fn onset_at(&self, window: usize, fraction: f64) -> Option<usize> {
+        let (first, last) = (*self.time.first()?, *self.time.last()?);
+        let target = first + fraction * (last - first);
+        let mut best: Option<(usize, f64)> = None;
+        for s in self.valid_onsets(window) {
+            let d = (self.time[s] - target).abs();
+            if best.is_none_or(|(_, b)| d < b) {
+                best = Some((s, d));
+            }
+        }
+        best.map(|(s, _)| s)
+    }
+}
+
+/// One point of the delay curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OnlinePoint {
+    pub method: Method,
+    pub sensor: usize,
+    /// Fault amplitude `A`, in the sensor's unit.
+    pub amplitude: f64,
+    /// Onsets tried (`Σ_j N_T_j`).
+    pub onsets: usize,
+    /// Onsets where the faulty sensor's belief reached the threshold within the window.
+    pub isolated: usize,
+    /// Sum of their delays, seconds.
+    pub delay_sum: f64,
+    /// Onsets where the bank declared another sensor (see the module docs).
+    pub wrong: usize,
+}
+
+impl OnlinePoint {
+    /// Mean delay over the isolated onsets (eq 50), seconds; `None` if none was isolated.
+    pub fn mean_delay_s(&self) -> Option<f64> {
+        (self.isolated > 0).then(|| self.delay_sum / self.isolated as f64)
+    }
+
+    /// Share of onsets isolated within the window, percent.
+    pub fn isolated_percent(&self) -> f64 {
+        percent(self.isolated, self.onsets)
+    }
+
+    /// Share of onsets with a wrong declaration, percent.
+    pub fn wrong_percent(&self) -> f64 {
+        percent(self.wrong, self.onsets)
+    }
+}
+
+fn percent(k: usize, n: usize) -> f64 {
+    if n == 0 {
+        0.0
+    } else {
+        100.0 * k as f64 / n as f64
+    }
+}
+
+/// The faulty sensor's belief after each sample of one window (Fig. 10–12).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    pub method: Method,
+    pub sensor: usize,
+    pub amplitude: f64,
+    /// Time of the onset in its flight, seconds.
+    pub onset_time: f64,
+    /// `(t − t(k_f), belief)` after each update, the onset's included.
+    pub points: Vec<(f64, f64)>,
+}
+
+/// What a bank run needs: the prepared core model, the fault directions and the bank settings.
+pub struct Runner<'a> {
+    core: aerofdi_core::Model<'a>,
+    n: usize,
+    m: usize,
+    /// Column `i` of `W` is `w[k * n + i]`.
+    w: &'a [f64],
+    std_x: Vec<f64>,
+    mean_maha_pr: &'a [f64],
+    mean_maha_tr: &'a [f64],
+    alpha_distance: f64,
+    threshold: f64,
+}
+
+/// The outcome of one bank run over a window.
+struct Run {
+    /// Delay of the faulty sensor's declaration, seconds.
+    delay: Option<f64>,
+    wrong: bool,
+}
+
+/// Per-thread buffers of a bank run, allocated once per task.
+struct Buffers {
+    frame: Vec<f64>,
+    errors: Vec<f64>,
+    bank: Vec<f64>,
+    r: Vec<f64>,
+}
+
+impl<'a> Runner<'a> {
+    /// `core` prepared from `model`, `w` = `I − W_x` row-major.
+    pub fn new(core: aerofdi_core::Model<'a>, model: &'a Model, w: &'a [f64]) -> Runner<'a> {
+        Runner {
+            core,
+            n: core.n(),
+            m: core.m(),
+            w,
+            std_x: model.sensors.iter().map(|s| s.std).collect(),
+            mean_maha_pr: &model.calibration.mean_distance_maha_pr,
+            mean_maha_tr: &model.calibration.mean_distance_maha_tr,
+            alpha_distance: model.bayes.alpha_distance,
+            threshold: model.bayes.threshold,
+        }
+    }
+
+    fn buffers(&self) -> Buffers {
+        Buffers {
+            frame: vec![0.0; Frame::len(self.n, self.m)],
+            errors: vec![0.0; self.n],
+            bank: vec![0.0; self.n],
+            r: vec![0.0; self.n],
+        }
+    }
+
+    /// Runs the bank of `method` from `onset` for `window` samples with a step of `amplitude`
+    /// (sensor's unit) on `sensor`, calling `each(t − t(k_f), belief of sensor)` after each update.
+    #[allow(clippy::too_many_arguments)]
+    fn run(
+        &self,
+        buf: &mut Buffers,
+        flight: &FlightResiduals,
+        method: Method,
+        sensor: usize,
+        amplitude: f64,
+        onset: usize,
+        window: usize,
+        stop_when_isolated: bool,
+        mut each: impl FnMut(f64, f64),
+    ) -> Result<Run> {
+        let n = self.n;
+        if sensor >= n || onset + window > flight.len() || flight.r0.len() != flight.len() * n {
+            return Err(Error::Evaluate(format!(
+                "a window of {window} samples from used sample {onset} of {} on sensor {sensor}",
+                flight.len()
+            )));
+        }
+        let a = amplitude / self.std_x[sensor];
+        let alpha = if method.is_distance() {
+            self.alpha_distance
+        } else {
+            DEFAULT_ALPHA
+        };
+        let scaling = match method {
+            Method::MahaPr => Scaling::ByMean(self.mean_maha_pr),
+            Method::MahaTr => Scaling::ByMean(self.mean_maha_tr),
+            Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
+        };
+        let mut frame = Frame::new(n, self.m, &mut buf.frame).map_err(core_error)?;
+        let mut bank = BeliefBank::new(&mut buf.bank, alpha, self.threshold).map_err(core_error)?;
+        let mut delay = None;
+        for s in onset..onset + window {
+            for (k, r) in buf.r.iter_mut().enumerate() {
+                *r = flight.r0[s * n + k] + a * self.w[k * n + sensor];
+            }
+            self.core
+                .load_residual(&mut frame, &buf.r)
+                .map_err(core_error)?;
+            if self
+                .core
+                .isolate(method, &frame, &mut buf.errors)
+                .map_err(core_error)?
+                .is_some()
+            {
+                bank.update(&buf.errors, scaling).map_err(core_error)?;
+            }
+            let belief = bank.belief(sensor).unwrap_or(f64::NAN);
+            let t = flight.time[s] - flight.time[onset];
+            each(t, belief);
+            if delay.is_none() && belief >= self.threshold {
+                delay = Some(t);
+                if stop_when_isolated {
+                    break;
+                }
+            }
+        }
+        let wrong = bank.declared().is_some_and(|j| j != sensor);
+        Ok(Run { delay, wrong })
+    }
+
+    /// The online campaign: for every method, every `(sensor, amplitudes)` of `faults` and every
+    /// onset of every flight. Points in the order method, sensor, amplitude.
+    pub fn campaign(
+        &self,
+        flights: &[(FlightResiduals, Vec<usize>)],
+        faults: &[(usize, Vec<f64>)],
+        window: usize,
+    ) -> Result<Vec<OnlinePoint>> {
+        let tasks: Vec<(Method, usize, f64)> = Method::ALL
+            .into_iter()
+            .flat_map(|m| {
+                faults
+                    .iter()
+                    .flat_map(move |(i, amps)| amps.iter().map(move |&a| (m, *i, a)))
+            })
+            .collect();
+        tasks
+            .par_iter()
+            .map(|&(method, sensor, amplitude)| {
+                let mut buf = self.buffers();
+                let mut point = OnlinePoint {
+                    method,
+                    sensor,
+                    amplitude,
+                    onsets: 0,
+                    isolated: 0,
+                    delay_sum: 0.0,
+                    wrong: 0,
+                };
+                for (flight, onsets) in flights {
+                    for &onset in onsets {
+                        let run = self.run(
+                            &mut buf,
+                            flight,
+                            method,
+                            sensor,
+                            amplitude,
+                            onset,
+                            window,
+                            true,
+                            |_, _| {},
+                        )?;
+                        point.onsets += 1;
+                        if let Some(d) = run.delay {
+                            point.isolated += 1;
+                            point.delay_sum += d;
+                        }
+                        point.wrong += usize::from(run.wrong);
+                    }
+                }
+                Ok(point)
+            })
+            .collect()
+    }
+
+    /// The belief of the faulty sensor over one window from `onset` of `flight`, for `method`.
+    pub fn trace(
+        &self,
+        flight: &FlightResiduals,
+        method: Method,
+        sensor: usize,
+        amplitude: f64,
+        onset: usize,
+        window: usize,
+    ) -> Result<Trace> {
+        let mut buf = self.buffers();
+        let mut points = Vec::with_capacity(window);
+        self.run(
+            &mut buf,
+            flight,
+            method,
+            sensor,
+            amplitude,
+            onset,
+            window,
+            false,
+            |t, b| points.push((t, b)),
+        )?;
+        Ok(Trace {
+            method,
+            sensor,
+            amplitude,
+            onset_time: flight.time[onset],
+            points,
+        })
+    }
+}
