@@ -79,8 +79,12 @@ pub struct Fault {
     pub max_fault: f64,
     /// The campaign's amplitudes, `linspace(−A_M, A_M, N)`.
     pub amplitudes: Vec<f64>,
-    /// Fault-free residual standard deviation in the sensor's unit, `σ_i √S_r,ii`.
+    /// Fault-free residual standard deviation in the sensor's unit, `σ_i √S_r,ii` (training).
     pub residual_std: f64,
+    /// Mean and standard deviation of the fault-free residual `σ_i r_i` on the evaluation
+    /// flights, in the sensor's unit: a mean far from 0 (a bias between flights) shifts the FIP
+    /// curve, since a fault `A ≈ −mean` cancels it.
+    pub evaluation_residual: (f64, f64),
 }
 
 impl Fault {
@@ -253,6 +257,7 @@ pub fn faults(model: &Model, settings: &Settings) -> Result<Vec<Fault>> {
                 max_fault: a_max,
                 amplitudes: offline::amplitudes(a_max, settings.amplitudes),
                 residual_std: s.std * model.residual_covariance[i][i].sqrt(),
+                evaluation_residual: (f64::NAN, f64::NAN),
             })
         })
         .collect()
@@ -267,7 +272,7 @@ pub fn evaluate(
     progress: &dyn Fn(&str),
 ) -> Result<Evaluation> {
     let (n, m) = (model.n_x(), model.n_u());
-    let faults = faults(model, settings)?;
+    let mut faults = faults(model, settings)?;
     if flights.is_empty() {
         return Err(Error::Evaluate("no evaluation flight given".into()));
     }
@@ -328,6 +333,20 @@ pub fn evaluate(
         residuals.push(res);
     }
     let projections_s = started.elapsed().as_secs_f64();
+    for f in &mut faults {
+        let sigma = model.sensors[f.sensor].std;
+        let values = || {
+            residuals.iter().flat_map(|r| {
+                r.r0.chunks_exact(n)
+                    .map(|row| sigma * row[f.sensor])
+                    .filter(|v| v.is_finite())
+            })
+        };
+        let count = values().count().max(1) as f64;
+        let mean = values().sum::<f64>() / count;
+        let var = values().map(|v| (v - mean) * (v - mean)).sum::<f64>() / count;
+        f.evaluation_residual = (mean, var.sqrt());
+    }
 
     progress("offline campaign");
     let started = Instant::now();

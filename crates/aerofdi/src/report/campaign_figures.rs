@@ -26,10 +26,11 @@ const TRACE_COLORS: [RGBColor; 6] = [
     RGBColor(214, 39, 40),
 ];
 
-/// A line of a figure: label, colour and points; `None` values break the line.
+/// A line of a figure: label, colour, width and points; `None` values break the line.
 pub struct Series {
     pub label: String,
     pub color: RGBColor,
+    pub width: u32,
     pub points: Vec<(f64, Option<f64>)>,
 }
 
@@ -74,7 +75,7 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
             .draw()
             .map_err(|e| err(e.to_string()))?;
         for s in &fig.series {
-            let color = s.color;
+            let (color, width) = (s.color, s.width);
             let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
             for &(x, y) in &s.points {
                 match y {
@@ -90,15 +91,15 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
             // The first segment carries the legend entry; an empty series still gets one.
             let first = segments.first().cloned().unwrap_or_default();
             chart
-                .draw_series(LineSeries::new(first, color.stroke_width(2)))
+                .draw_series(LineSeries::new(first, color.stroke_width(s.width)))
                 .map_err(|e| err(e.to_string()))?
                 .label(s.label.as_str())
                 .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
                 });
             for seg in segments.iter().skip(1) {
                 chart
-                    .draw_series(LineSeries::new(seg.clone(), color.stroke_width(2)))
+                    .draw_series(LineSeries::new(seg.clone(), color.stroke_width(s.width)))
                     .map_err(|e| err(e.to_string()))?;
             }
             let dots = segments.iter().flatten().copied();
@@ -116,6 +117,12 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
         root.present().map_err(|e| err(e.to_string()))?;
     }
     Ok(svg)
+}
+
+/// Line width per method: Maha-Tr is drawn wide under RBE-Tr, since the two isolate alike
+/// (method notes) and their FIP curves coincide.
+fn method_width(m: Method) -> u32 {
+    if m == Method::MahaTr { 5 } else { 2 }
 }
 
 /// The display name of a method (`Maha-Pr`, …).
@@ -144,6 +151,7 @@ pub fn fip_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
         .map(|m| Series {
             label: method_label(m),
             color: METHOD_COLORS[m.index()],
+            width: method_width(m),
             points: ev
                 .fip_curve(m, fault.sensor)
                 .into_iter()
@@ -171,6 +179,7 @@ pub fn rfre_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
         .map(|m| Series {
             label: method_label(m),
             color: METHOD_COLORS[m.index()],
+            width: method_width(m),
             points: ev
                 .offline
                 .iter()
@@ -203,6 +212,7 @@ pub fn delay_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
         .map(|m| Series {
             label: method_label(m),
             color: METHOD_COLORS[m.index()],
+            width: method_width(m),
             points: online
                 .iter()
                 .filter(|p| p.method == m && p.sensor == fault.sensor)
@@ -238,6 +248,7 @@ pub fn trace_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
         .map(|(t, color)| Series {
             label: format!("A = {:.4} {}", t.amplitude, fault.unit),
             color,
+            width: 2,
             points: t
                 .points
                 .iter()

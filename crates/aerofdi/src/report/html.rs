@@ -483,12 +483,19 @@ fn isolation_finding(h: &mut String, ev: &Evaluation, f: &Fault, wins: &mut [usi
             .iter()
             .map(|(m, v)| format!("{} {v:.1} %", method_label(*m)))
             .collect();
+        let (mean, std) = f.evaluation_residual;
         let _ = write!(
             h,
-            "lowest FIP at ±A_M = ±{} {}: {}. ",
+            "lowest FIP at ±A_M = ±{} {}: {} — not 100 %: on the evaluation flights the \
+             fault-free residual of this sensor has mean {mean:.3} {u} and std {std:.3} {u} \
+             (training std {:.3} {u}), so A_M is only {:.1} evaluation stds away from the bias \
+             on the weaker side; larger A_M (--max-fault) separate the fault further. ",
             f.max_fault,
             esc(&f.unit),
-            parts.join(", ")
+            parts.join(", "),
+            f.residual_std,
+            (f.max_fault - mean.abs()) / std,
+            u = esc(&f.unit)
         );
     }
     // Both signs must hold: the larger of the two sides.

@@ -1,0 +1,454 @@
+//! The campaigns against independent per-sample computations with the core, on synthetic flights
+//! (and on the Citation flights when they are present).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use aerofdi::evaluate::fast::Projector;
+use aerofdi::evaluate::online::FlightResiduals;
+use aerofdi::evaluate::{self, Settings};
+use aerofdi::online::ModelBuffers;
+use aerofdi::{Config, Flight, Model};
+use aerofdi_core::{Activation, Frame, Method};
+use common::Noise;
+
+const CONFIG: &str = r#"
+name = "synthetic"
+[data]
+time_column = "t"
+sample_time = 0.1
+[[sensors]]
+name = "a"
+unit = "deg"
+max_fault = 0.6
+[[sensors]]
+name = "b"
+[[sensors]]
+name = "c"
+unit = "m/s"
+max_fault = 1.0
+[[sensors]]
+name = "d"
+[[inputs]]
+name = "u"
+[[inputs]]
+name = "v"
+"#;
+
+fn config() -> Config {
+    Config::parse(CONFIG, Path::new("synthetic.toml")).unwrap()
+}
+
+/// a = u + v/2, b = a − u, c = 2v, d = a + c, each with noise; `rows` samples.
+fn flight(rows: usize, seed: u64) -> Flight {
+    let mut noise = Noise::new(seed);
+    let mut f = Flight {
+        path: PathBuf::from(format!("synthetic-{seed}.csv")),
+        time: (0..rows).map(|k| k as f64 * 0.1).collect(),
+        x: Vec::new(),
+        u: Vec::new(),
+        used: vec![true; rows],
+        n_x: 4,
+        n_u: 2,
+    };
+    for _ in 0..rows {
+        let (u, v) = (noise.next(), noise.next());
+        let a = u + 0.5 * v + 0.05 * noise.next();
+        let b = a - u + 0.05 * noise.next();
+        let c = 2.0 * v + 0.05 * noise.next();
+        let d = a + c + 0.05 * noise.next();
+        f.x.extend([a, b, c, d]);
+        f.u.extend([u, v]);
+    }
+    f
+}
+
+fn model() -> Model {
+    aerofdi::fit(&config(), &[flight(3000, 1)], &[flight(2000, 2)]).unwrap()
+}
+
+fn settings() -> Settings {
+    Settings {
+        amplitudes: 12,
+        onsets: 4,
+        window_s: 2.0,
+        measure_time: false,
+        ..Settings::default()
+    }
+}
+
+/// The direct path: every used sample through the core with `r = r₀ + a·w_i`.
+struct Direct {
+    isolations: Vec<Option<aerofdi_core::Isolation>>,
+    /// The sample's two best errors are within 1e-9 relative (a near-tie).
+    near_tie: Vec<bool>,
+}
+
+fn direct(model: &Model, flights: &[Flight], method: Method, i: usize, amplitude: f64) -> Direct {
+    let (n, m) = (model.n_x(), model.n_u());
+    let buffers = ModelBuffers::new(model);
+    let mut storage = buffers.model_storage();
+    let core = buffers.prepare(&mut storage).unwrap();
+    let w = evaluate::w_matrix(model);
+    let a = amplitude / model.sensors[i].std;
+    let (mut buf0, mut buf1) = (vec![0.0; Frame::len(n, m)], vec![0.0; Frame::len(n, m)]);
+    let mut frame0 = Frame::new(n, m, &mut buf0).unwrap();
+    let mut frame = Frame::new(n, m, &mut buf1).unwrap();
+    let mut errors = vec![0.0; n];
+    let mut r = vec![0.0; n];
+    let mut out = Direct {
+        isolations: Vec::new(),
+        near_tie: Vec::new(),
+    };
+    for f in flights {
+        for k in f.used_indices() {
+            core.load(&mut frame0, f.x_row(k), f.u_row(k)).unwrap();
+            for (j, rj) in r.iter_mut().enumerate() {
+                *rj = frame0.residual()[j] + a * w[j * n + i];
+            }
+            core.load_residual(&mut frame, &r).unwrap();
+            let iso = core.isolate(method, &frame, &mut errors).unwrap();
+            let mut sorted = errors.clone();
+            sorted.sort_by(f64::total_cmp);
+            out.near_tie
+                .push((sorted[1] - sorted[0]).abs() <= 1e-9 * sorted[1].abs().max(1e-300));
+            out.isolations.push(iso);
+        }
+    }
+    out
+}
+
+#[test]
+fn the_fast_path_decides_as_the_core_away_from_near_ties() {
+    let model = model();
+    let flights = [flight(600, 3)];
+    let projector = Projector::new(&model).unwrap();
+    let (n, m) = (model.n_x(), model.n_u());
+    let buffers = ModelBuffers::new(&model);
+    let mut storage = buffers.model_storage();
+    let core = buffers.prepare(&mut storage).unwrap();
+    let mut buf = vec![0.0; Frame::len(n, m)];
+    let mut frame = Frame::new(n, m, &mut buf).unwrap();
+    let mut proj = projector.projections(600);
+    for k in flights[0].used_indices() {
+        core.load(&mut frame, flights[0].x_row(k), flights[0].u_row(k))
+            .unwrap();
+        proj.push(&projector, frame.residual()).unwrap();
+    }
+    let (mut compared, mut ties) = (0, 0);
+    for i in 0..n {
+        let sigma = model.sensors[i].std;
+        for amplitude in evaluate::offline::amplitudes(0.8 * sigma, 9) {
+            for method in Method::ALL {
+                let d = direct(&model, &flights, method, i, amplitude);
+                for s in 0..proj.len() {
+                    let fast = projector.isolate(&proj, s, i, amplitude / sigma)[method.index()];
+                    let reference = d.isolations[s];
+                    if d.near_tie[s] {
+                        ties += 1;
+                        continue;
+                    }
+                    compared += 1;
+                    let (Some((j, est)), Some(iso)) = (fast, reference) else {
+                        assert_eq!(fast.is_none(), reference.is_none());
+                        continue;
+                    };
+                    assert_eq!(
+                        j, iso.sensor,
+                        "{method} sensor {i} A {amplitude} sample {s}"
+                    );
+                    let diff = (est - iso.amplitude_normalised).abs();
+                    assert!(
+                        diff <= 1e-9 * (1.0 + est.abs()),
+                        "{method}: {est} vs {iso:?}"
+                    );
+                }
+            }
+        }
+    }
+    assert!(compared > 50_000, "{compared}");
+    assert!(
+        ties * 1000 <= compared,
+        "{ties} near-ties out of {compared}"
+    );
+}
+
+/// FIP and RFRE of `evaluate` against counting the direct path's isolations.
+fn check_offline_against_direct(model: &Model, flights: &[Flight], settings: &Settings) {
+    let ev = evaluate::evaluate(model, flights, settings, &|_| {}).unwrap();
+    assert!(!ev.offline.is_empty());
+    for p in &ev.offline {
+        let d = direct(model, flights, p.method, p.sensor, p.amplitude);
+        let ties = d.near_tie.iter().filter(|&&t| t).count();
+        let mut isolated = 0usize;
+        let mut sum = 0.0;
+        for iso in d.isolations.iter().flatten() {
+            if iso.sensor == p.sensor {
+                isolated += 1;
+                sum += ((iso.amplitude - p.amplitude) / p.amplitude).abs();
+            }
+        }
+        let samples = d.isolations.len();
+        assert_eq!(p.samples, samples);
+        assert!(
+            p.isolated.abs_diff(isolated) <= ties,
+            "{} {} {}: {} vs {isolated} ({ties} near-ties)",
+            p.method,
+            p.sensor,
+            p.amplitude,
+            p.isolated
+        );
+        if ties == 0 {
+            assert_eq!(p.isolated, isolated);
+            let fip = 100.0 * isolated as f64 / samples as f64;
+            assert_eq!(p.fip_percent(), fip);
+            match p.rfre_percent() {
+                Some(r) => {
+                    let expected = 100.0 * sum / isolated as f64;
+                    assert!(
+                        (r - expected).abs() <= 1e-9 * expected.max(1.0),
+                        "{r} {expected}"
+                    );
+                }
+                None => assert_eq!(isolated, 0),
+            }
+        }
+    }
+}
+
+#[test]
+fn fip_and_rfre_equal_a_direct_count_on_a_small_flight() {
+    let model = model();
+    let flights = [flight(400, 4), flight(300, 5)];
+    let s = Settings {
+        online: false,
+        ..settings()
+    };
+    check_offline_against_direct(&model, &flights, &s);
+}
+
+#[test]
+fn large_faults_are_always_isolated() {
+    let model = model();
+    let flights = [flight(500, 6)];
+    let s = Settings {
+        sensors: vec!["a".into(), "b".into(), "c".into(), "d".into()],
+        max_fault: ["a", "b", "c", "d"]
+            .iter()
+            .map(|n| (n.to_string(), 20.0))
+            .collect(),
+        amplitudes: 2,
+        online: false,
+        ..settings()
+    };
+    let ev = evaluate::evaluate(&model, &flights, &s, &|_| {}).unwrap();
+    assert_eq!(ev.offline.len(), 4 * 2 * 4);
+    for p in &ev.offline {
+        assert_eq!(p.fip_percent(), 100.0, "{p:?}");
+        assert!(p.rfre_percent().unwrap() < 5.0, "{p:?}");
+    }
+}
+
+#[test]
+fn the_online_delay_matches_the_cores_monitor() {
+    let model = model();
+    let flights = [flight(400, 7)];
+    let s = settings();
+    let ev = evaluate::evaluate(&model, &flights, &s, &|_| {}).unwrap();
+    let online = ev.online.as_ref().unwrap();
+    let buffers = ModelBuffers::new(&model);
+    let onsets = &ev.flights[0].onset_times;
+    assert_eq!(onsets.len(), 4);
+    let window = ev.window_samples;
+    assert_eq!(window, 20);
+    let threshold = model.bayes.threshold;
+    let mut checked = 0;
+    for p in online {
+        let i = p.sensor;
+        let (mut isolated, mut delay_sum, mut wrong) = (0, 0.0, 0);
+        for &t0 in onsets {
+            let k0 = flights[0].time.iter().position(|&t| t == t0).unwrap();
+            let mut storage = buffers.monitor_storage();
+            let mut monitor = buffers
+                .monitor(p.method, Activation::External, &mut storage)
+                .unwrap();
+            monitor.trigger();
+            let mut beliefs = vec![0.0; model.n_x()];
+            let mut x = vec![0.0; model.n_x()];
+            let mut delay = None;
+            let mut declared = None;
+            for k in k0..k0 + window {
+                x.copy_from_slice(flights[0].x_row(k));
+                x[i] += p.amplitude;
+                let d = monitor.step(&x, flights[0].u_row(k)).unwrap();
+                monitor.beliefs(&mut beliefs).unwrap();
+                declared = d.declared.map(|d| d.sensor);
+                if beliefs[i] >= threshold {
+                    delay = Some(flights[0].time[k] - t0);
+                    break;
+                }
+            }
+            if let Some(dl) = delay {
+                isolated += 1;
+                delay_sum += dl;
+            }
+            wrong += usize::from(declared.is_some_and(|j| j != i));
+        }
+        assert_eq!(p.onsets, onsets.len());
+        assert_eq!((p.isolated, p.wrong), (isolated, wrong), "{p:?}");
+        assert!((p.delay_sum - delay_sum).abs() < 1e-9, "{p:?} {delay_sum}");
+        checked += 1;
+    }
+    assert_eq!(checked, 4 * 2 * 12);
+    // Large faults are declared, on the faulty sensor, within the window.
+    assert!(
+        online
+            .iter()
+            .filter(|p| p.amplitude.abs()
+                == ev
+                    .faults
+                    .iter()
+                    .find(|f| f.sensor == p.sensor)
+                    .unwrap()
+                    .max_fault)
+            .all(|p| p.isolated_percent() == 100.0)
+    );
+}
+
+#[test]
+fn onsets_lie_in_contiguous_used_runs_with_a_full_window() {
+    let model = model();
+    let mut f = flight(600, 8);
+    // Gaps: rows 50..60 and 300..420 unused, and a run of 15 rows (too short for 20) at 420..435.
+    for k in (50..60).chain(300..420).chain(435..440) {
+        f.used[k] = false;
+    }
+    let s = Settings {
+        onsets: 7,
+        ..settings()
+    };
+    let ev = evaluate::evaluate(&model, std::slice::from_ref(&f), &s, &|_| {}).unwrap();
+    let times = &ev.flights[0].onset_times;
+    assert_eq!(times.len(), 7);
+    let w = ev.window_samples;
+    let mut previous = None;
+    for &t in times {
+        let k = f.time.iter().position(|&x| x == t).unwrap();
+        assert!(
+            (k..k + w).all(|j| j < f.rows() && f.used[j]),
+            "onset at row {k}"
+        );
+        assert!(previous.is_none_or(|p| p < k), "onsets increase");
+        previous = Some(k);
+    }
+    // The residual-level helper on a hand-made set of used rows.
+    let res = FlightResiduals {
+        time: vec![0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 0.8],
+        row: vec![0, 1, 2, 5, 6, 7, 8],
+        r0: vec![0.0; 7 * 4],
+    };
+    assert_eq!(res.valid_onsets(3), vec![0, 3, 4]);
+    assert_eq!(res.valid_onsets(5), Vec::<usize>::new());
+    assert_eq!(res.onsets(3, 2), vec![0, 4]);
+    assert_eq!(res.onset_at(3, 0.5), Some(3));
+}
+
+#[test]
+fn same_inputs_give_byte_identical_outputs() {
+    let model = model();
+    let flights = [flight(500, 9), flight(300, 10)];
+    let s = settings();
+    let dirs = [tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap()];
+    let run = |dir: &Path| {
+        let ev = evaluate::evaluate(&model, &flights, &s, &|_| {}).unwrap();
+        aerofdi::report::html::write_report(&ev, &model, dir).unwrap()
+    };
+    let first = run(dirs[0].path());
+    // The second run on one thread: the partial sums must not depend on the scheduling.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let second = pool.install(|| run(dirs[1].path()));
+    assert_eq!(first.len(), second.len());
+    assert!(first.iter().any(|p| p.ends_with("report.html")));
+    assert!(first.iter().any(|p| p.ends_with("traces.csv")));
+    for (a, b) in first.iter().zip(&second) {
+        assert_eq!(a.file_name(), b.file_name());
+        let (x, y) = (std::fs::read(a).unwrap(), std::fs::read(b).unwrap());
+        assert!(x == y, "{} differs", a.display());
+    }
+    let html = std::fs::read_to_string(dirs[0].path().join("report.html")).unwrap();
+    for pattern in ["<script", " src=", "<link", "<img"] {
+        assert!(
+            !html.contains(pattern),
+            "the report loads nothing: {pattern}"
+        );
+    }
+    assert_eq!(html.matches("<svg").count(), 2 + 2 * 4);
+}
+
+#[test]
+fn bad_settings_are_errors() {
+    let model = model();
+    let flights = [flight(200, 11)];
+    let run = |s: Settings| {
+        evaluate::evaluate(&model, &flights, &s, &|_| {})
+            .unwrap_err()
+            .to_string()
+    };
+    let msg = run(Settings {
+        sensors: vec!["zz".into()],
+        ..settings()
+    });
+    assert!(msg.contains("`zz` is not a sensor"), "{msg}");
+    let msg = run(Settings {
+        sensors: vec!["b".into()],
+        ..settings()
+    });
+    assert!(msg.contains("`b` has no max_fault"), "{msg}");
+    let msg = run(Settings {
+        amplitudes: 1,
+        ..settings()
+    });
+    assert!(msg.contains("at least 2 amplitudes"), "{msg}");
+    let msg = run(Settings {
+        window_s: 100.0,
+        ..settings()
+    });
+    assert!(msg.contains("consecutive used samples"), "{msg}");
+    let msg = run(Settings {
+        max_fault: vec![("a".into(), -1.0)],
+        ..settings()
+    });
+    assert!(msg.contains("positive"), "{msg}");
+}
+
+#[test]
+fn citation_offline_campaign_equals_a_direct_count() {
+    let Some((f18, f19)) = common::citation() else {
+        return;
+    };
+    let config = common::citation_config();
+    let train = aerofdi::data::read_flights(&[f18], &config).unwrap();
+    let model = aerofdi::fit(&config, &train, &[]).unwrap();
+    let mut eval = evaluate::read_flights(&model, &[f19]).unwrap();
+    // A small piece of the flight: 1500 used samples from the middle.
+    let f = &mut eval[0];
+    let used: Vec<usize> = f.used_indices().collect();
+    let keep: std::collections::HashSet<usize> = used[used.len() / 2..used.len() / 2 + 1500]
+        .iter()
+        .copied()
+        .collect();
+    for (k, u) in f.used.iter_mut().enumerate() {
+        *u = *u && keep.contains(&k);
+    }
+    let s = Settings {
+        amplitudes: 6,
+        online: false,
+        measure_time: false,
+        ..Settings::default()
+    };
+    check_offline_against_direct(&model, &eval, &s);
+}
