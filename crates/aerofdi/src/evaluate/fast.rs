@@ -337,6 +337,64 @@ impl Projector {
         scratch: &mut Scratch,
         tally: &mut [Tally],
     ) {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F, checked just above.
+            unsafe { self.score_avx512(proj, samples, i, amps, scratch, tally) };
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2, checked just above.
+            unsafe { self.score_avx2(proj, samples, i, amps, scratch, tally) };
+            return;
+        }
+        self.score_portable(proj, samples, i, amps, scratch, tally);
+    }
+
+    /// [`Projector::score`] compiled for AVX2 (4 amplitudes per instruction instead of 2).
+    /// Without FMA: Rust never fuses `a * b + c`, so the results are bit for bit those of the
+    /// portable build.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn score_avx2(
+        &self,
+        proj: &Projections,
+        samples: std::ops::Range<usize>,
+        i: usize,
+        amps: &[f64],
+        scratch: &mut Scratch,
+        tally: &mut [Tally],
+    ) {
+        self.score_portable(proj, samples, i, amps, scratch, tally);
+    }
+
+    /// [`Projector::score`] compiled for AVX-512F (8 amplitudes per instruction), without FMA
+    /// as [`Projector::score_avx2`].
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f")]
+    fn score_avx512(
+        &self,
+        proj: &Projections,
+        samples: std::ops::Range<usize>,
+        i: usize,
+        amps: &[f64],
+        scratch: &mut Scratch,
+        tally: &mut [Tally],
+    ) {
+        self.score_portable(proj, samples, i, amps, scratch, tally);
+    }
+
+    #[inline(always)]
+    fn score_portable(
+        &self,
+        proj: &Projections,
+        samples: std::ops::Range<usize>,
+        i: usize,
+        amps: &[f64],
+        scratch: &mut Scratch,
+        tally: &mut [Tally],
+    ) {
         let n = self.n;
         let len = amps.len();
         if i >= n || tally.len() != len * 4 || samples.end > proj.len() {
