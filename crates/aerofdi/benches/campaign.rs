@@ -58,8 +58,8 @@ fn problem() -> Problem {
     let projector = Projector::from_matrices(N, &w, &flat(&s), &flat(&w_t), &sigma)
         .expect("synthetic model is valid");
     let mut projections = projector.projections(SAMPLES);
-    let mut z = vec![0.0; N];
-    let mut r0 = vec![0.0; N];
+    let mut z = [0.0; N];
+    let mut r0 = [0.0; N];
     for _ in 0..SAMPLES {
         z.iter_mut().for_each(|v| *v = 2.0 * u.next());
         for (i, r) in r0.iter_mut().enumerate() {

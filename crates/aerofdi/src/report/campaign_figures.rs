@@ -119,8 +119,8 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
     Ok(svg)
 }
 
-/// Line width per method: Maha-Tr is drawn wide under RBE-Tr, since the two isolate alike
-/// (method notes) and their FIP curves coincide.
+/// Line width per method in the FIP figures: Maha-Tr is drawn wide under RBE-Tr, since the two
+/// isolate alike (method notes) and their FIP curves coincide.
 fn method_width(m: Method) -> u32 {
     if m == Method::MahaTr { 5 } else { 2 }
 }
@@ -179,7 +179,7 @@ pub fn rfre_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
         .map(|m| Series {
             label: method_label(m),
             color: METHOD_COLORS[m.index()],
-            width: method_width(m),
+            width: 2,
             points: ev
                 .offline
                 .iter()
@@ -212,7 +212,7 @@ pub fn delay_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
         .map(|m| Series {
             label: method_label(m),
             color: METHOD_COLORS[m.index()],
-            width: method_width(m),
+            width: 2,
             points: online
                 .iter()
                 .filter(|p| p.method == m && p.sensor == fault.sensor)

@@ -440,8 +440,15 @@ fn findings(h: &mut String, ev: &Evaluation) {
         h.push_str("</li>\n");
     }
     h.push_str("</ul>\n");
-    if ev.faults.len() > 1 {
-        let best = wins.iter().copied().max().unwrap_or(0);
+    let best = wins.iter().copied().max().unwrap_or(0);
+    if ev.faults.len() > 1 && best == 0 {
+        let _ = writeln!(
+            h,
+            "<p>On none of the {} sensors does a method keep FIP ≥ {FIP_LEVEL} % on both signs up \
+             to A_M.</p>",
+            ev.faults.len()
+        );
+    } else if ev.faults.len() > 1 {
         let leaders: Vec<String> = Method::ALL
             .into_iter()
             .filter(|m| wins[m.index()] == best)
