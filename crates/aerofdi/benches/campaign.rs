@@ -88,15 +88,30 @@ fn totals(points: &[OfflinePoint]) -> [usize; 4] {
     t
 }
 
+/// CPU time of this process (user + system) from `/proc/self/stat`, in seconds, assuming the
+/// usual Linux clock tick of 1/100 s; `None` where that file does not exist.
+fn cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name, which is in parentheses: utime and stime are 14 and 15.
+    let rest = &stat[stat.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn bench(c: &mut Criterion) {
     let p = problem();
+    let (cpu0, wall) = (cpu_seconds(), std::time::Instant::now());
     let points = offline::campaign(&p.projector, &p.projections, &p.faults);
+    let (wall, cpu1) = (wall.elapsed().as_secs_f64(), cpu_seconds());
     println!(
         "synthetic campaign: {} points, correct isolations per method (maha-pr, maha-tr, rbe-pr, \
-         rbe-tr) = {:?}, threads = {}",
+         rbe-tr) = {:?}, threads = {}; first run {wall:.3} s wall, {} s CPU",
         points.len(),
         totals(&points),
-        rayon::current_num_threads()
+        rayon::current_num_threads(),
+        cpu0.zip(cpu1)
+            .map_or("?".to_string(), |(a, b)| format!("{:.2}", b - a))
     );
     let mut group = c.benchmark_group("offline campaign, n=14, 14x50 faults, 75000 samples");
     group.sample_size(10);
