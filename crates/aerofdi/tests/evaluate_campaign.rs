@@ -167,6 +167,7 @@ fn the_fast_path_decides_as_the_core_away_from_near_ties() {
             }
         }
     }
+    eprintln!("{ties} near-ties out of {}", compared + ties);
     assert!(compared > 50_000, "{compared}");
     assert!(
         ties * 1000 <= compared,

@@ -133,7 +133,8 @@ pub struct Evaluation {
     pub offline: Vec<OfflinePoint>,
     /// Online points, ordered method, sensor, amplitude; `None` when skipped.
     pub online: Option<Vec<OnlinePoint>>,
-    /// Belief traces, ordered sensor, amplitude (as [`Fault::trace_amplitudes`]).
+    /// Belief traces (the first flight with a valid onset), ordered sensor, amplitude (as
+    /// [`Fault::trace_amplitudes`]).
     pub traces: Vec<Trace>,
     /// Sizes of the core's state per method: `(model storage, per-sample state)` in `f64`s.
     pub storage: (usize, usize),
@@ -376,7 +377,7 @@ pub fn evaluate(
         for (res, summary) in residuals.iter().zip(&mut summaries) {
             let onsets = res.onsets(window, settings.onsets);
             summary.onset_times = onsets.iter().map(|&s| res.time[s]).collect();
-            with_onsets.push((res.clone(), onsets));
+            with_onsets.push((res, onsets));
         }
         if with_onsets.iter().all(|(_, o)| o.is_empty()) {
             return Err(Error::Evaluate(format!(
@@ -388,13 +389,15 @@ pub fn evaluate(
         online_s = Some(started.elapsed().as_secs_f64());
 
         progress("belief traces");
-        let first = &residuals[0];
-        let onset = first.onset_at(window, 0.5).ok_or_else(|| {
-            Error::Evaluate(format!(
-                "{}: no {window} consecutive used samples for the belief traces",
-                flights[0].path.display()
-            ))
-        })?;
+        // The first flight with a full window: Fig. 10–12 use one flight's mid-point.
+        let (first, onset) = residuals
+            .iter()
+            .find_map(|r| r.onset_at(window, 0.5).map(|s| (r, s)))
+            .ok_or_else(|| {
+                Error::Evaluate(format!(
+                    "no flight has {window} consecutive used samples for the belief traces"
+                ))
+            })?;
         for f in &faults {
             for a in f.trace_amplitudes() {
                 traces.push(runner.trace(

@@ -259,7 +259,7 @@ impl<'a> Runner<'a> {
     /// onset of every flight. Points in the order method, sensor, amplitude.
     pub fn campaign(
         &self,
-        flights: &[(FlightResiduals, Vec<usize>)],
+        flights: &[(&FlightResiduals, Vec<usize>)],
         faults: &[(usize, Vec<f64>)],
         window: usize,
     ) -> Result<Vec<OnlinePoint>> {

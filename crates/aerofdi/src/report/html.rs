@@ -516,7 +516,7 @@ fn isolation_finding(h: &mut String, ev: &Evaluation, f: &Fault, wins: &mut [usi
         }
     }
     let r = ranking(scores);
-    if let Some((best, Some(v))) = r.first().copied() {
+    if let Some((_, Some(v))) = r.first().copied() {
         let tied: Vec<Method> = r
             .iter()
             .filter(|(_, s)| *s == Some(v))
@@ -534,7 +534,6 @@ fn isolation_finding(h: &mut String, ev: &Evaluation, f: &Fault, wins: &mut [usi
             if names.len() > 1 { ", tied" } else { "" },
             list(&r, 4, &f.unit)
         );
-        let _ = best;
     } else {
         let _ = write!(
             h,
