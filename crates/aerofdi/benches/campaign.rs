@@ -102,7 +102,7 @@ fn cpu_seconds() -> Option<f64> {
 fn bench(c: &mut Criterion) {
     let p = problem();
     let (cpu0, wall) = (cpu_seconds(), std::time::Instant::now());
-    let points = offline::campaign(&p.projector, &p.projections, &p.faults);
+    let points = offline::campaign(&p.projector, &p.projections, &p.faults).expect("sizes match");
     let (wall, cpu1) = (wall.elapsed().as_secs_f64(), cpu_seconds());
     println!(
         "synthetic campaign: {} points, correct isolations per method (maha-pr, maha-tr, rbe-pr, \

@@ -224,10 +224,13 @@ impl Projector {
     }
 
     /// The four decisions for a step of normalised size `a` on sensor `i`, on sample `s` of
-    /// `proj`. O(n). `i` and `s` must be in range (they are indices the caller iterates).
+    /// `proj`. O(n). All `None` when `i` or `s` is out of range.
     #[inline]
     pub fn isolate(&self, proj: &Projections, s: usize, i: usize, a: f64) -> Decisions {
         let n = self.n;
+        if i >= n || s >= proj.len() || proj.n != n {
+            return [None; 4];
+        }
         let row = s * n..(s + 1) * n;
         let gi = i * n..(i + 1) * n;
         let (r0, p0, t0, c0) = (
@@ -336,20 +339,31 @@ impl Projector {
         amps: &[f64],
         scratch: &mut Scratch,
         tally: &mut [Tally],
-    ) {
+    ) -> Result<()> {
+        let len = amps.len();
+        if i >= self.n || proj.n != self.n || tally.len() != len * 4 || samples.end > proj.len() {
+            return Err(Error::Evaluate(format!(
+                "scoring sensor {i} of {} on samples {samples:?} of {} with {len} amplitudes \
+                 and {} tallies",
+                self.n,
+                proj.len(),
+                tally.len()
+            )));
+        }
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx512f") {
             // SAFETY: the CPU supports AVX-512F, checked just above.
             unsafe { self.score_avx512(proj, samples, i, amps, scratch, tally) };
-            return;
+            return Ok(());
         }
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2, checked just above.
             unsafe { self.score_avx2(proj, samples, i, amps, scratch, tally) };
-            return;
+            return Ok(());
         }
         self.score_portable(proj, samples, i, amps, scratch, tally);
+        Ok(())
     }
 
     /// [`Projector::score`] compiled for AVX2 (4 amplitudes per instruction instead of 2).
@@ -395,11 +409,9 @@ impl Projector {
         scratch: &mut Scratch,
         tally: &mut [Tally],
     ) {
+        // The sizes were checked by `score`.
         let n = self.n;
         let len = amps.len();
-        if i >= n || tally.len() != len * 4 || samples.end > proj.len() {
-            return;
-        }
         scratch.resize(len);
         let sigma = self.std_x[i];
         for (a, amp) in scratch.a.iter_mut().zip(amps) {

@@ -355,7 +355,7 @@ pub fn evaluate(
         .iter()
         .map(|f| (f.sensor, f.amplitudes.clone()))
         .collect();
-    let offline = offline::campaign(&projector, &projections, &fault_list);
+    let offline = offline::campaign(&projector, &projections, &fault_list)?;
     let offline_s = started.elapsed().as_secs_f64();
 
     let w = w_matrix(model);

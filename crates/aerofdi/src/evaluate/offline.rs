@@ -11,6 +11,7 @@ use aerofdi_core::Method;
 use rayon::prelude::*;
 
 use super::fast::{Projections, Projector, Scratch, Tally};
+use crate::error::Result;
 
 /// Samples per parallel task.
 pub const CHUNK: usize = 2048;
@@ -69,7 +70,7 @@ pub fn campaign(
     projector: &Projector,
     proj: &Projections,
     faults: &[(usize, Vec<f64>)],
-) -> Vec<OfflinePoint> {
+) -> Result<Vec<OfflinePoint>> {
     let samples = proj.len();
     let chunks = samples.div_ceil(CHUNK).max(1);
     let tasks: Vec<(usize, usize)> = (0..faults.len())
@@ -81,10 +82,10 @@ pub fn campaign(
             let (sensor, amps) = &faults[f];
             let mut tally = vec![Tally::default(); amps.len() * 4];
             let range = c * CHUNK..((c + 1) * CHUNK).min(samples);
-            projector.score(proj, range, *sensor, amps, scratch, &mut tally);
-            tally
+            projector.score(proj, range, *sensor, amps, scratch, &mut tally)?;
+            Ok(tally)
         })
-        .collect();
+        .collect::<Result<_>>()?;
     let mut points = Vec::with_capacity(faults.iter().map(|(_, a)| a.len() * 4).sum());
     for (f, (sensor, amps)) in faults.iter().enumerate() {
         for (k, &amplitude) in amps.iter().enumerate() {
@@ -106,7 +107,7 @@ pub fn campaign(
             }
         }
     }
-    points
+    Ok(points)
 }
 
 /// The smallest `|A|` on each side from which the FIP stays at or above `level` for every larger
