@@ -453,3 +453,76 @@ fn citation_offline_campaign_equals_a_direct_count() {
     };
     check_offline_against_direct(&model, &eval, &s);
 }
+
+#[test]
+fn the_report_and_csv_files_state_what_the_results_are() {
+    let model = model();
+    let flights = [flight(500, 12)];
+    let ev = evaluate::evaluate(&model, &flights, &settings(), &|_| {}).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    aerofdi::report::html::write_report(&ev, &model, dir.path()).unwrap();
+    let read = |name: &str| std::fs::read_to_string(dir.path().join(name)).unwrap();
+
+    // offline.csv: one row per (sensor, amplitude, method); RFRE empty exactly when FIP is 0.
+    let offline = read("offline.csv");
+    let rows: Vec<Vec<String>> = offline
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect();
+    assert_eq!(rows.len(), 2 * 12 * 4);
+    for r in &rows {
+        let fip: f64 = r[3].parse().unwrap();
+        assert_eq!(r[4].is_empty(), fip == 0.0, "{r:?}");
+    }
+    // The 80 % table recomputed from offline.csv alone, for the positive side of sensor `a`.
+    for method in Method::ALL {
+        let mut curve: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r[0] == method.as_str() && r[1] == "a")
+            .map(|r| (r[2].parse().unwrap(), r[3].parse().unwrap()))
+            .filter(|&(a, _): &(f64, f64)| a > 0.0)
+            .collect();
+        curve.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let mut expected = None;
+        for &(a, fip) in curve.iter().rev() {
+            if fip < 80.0 {
+                break;
+            }
+            expected = Some(a);
+        }
+        let table = read("min_amplitude.csv");
+        let line = table
+            .lines()
+            .find(|l| l.starts_with(&format!("a,{method},")))
+            .unwrap();
+        let positive = line.rsplit(',').next().unwrap();
+        assert_eq!(positive.parse::<f64>().ok(), expected, "{line}");
+    }
+    let html = read("report.html");
+    for heading in [
+        "Findings",
+        "Settings",
+        "Model",
+        "Offline campaign",
+        "Online campaign",
+        "Table 1",
+    ] {
+        assert!(html.contains(heading), "{heading}");
+    }
+    // Every figure written to a file is also inlined in the page.
+    for entry in std::fs::read_dir(dir.path()).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "svg") {
+            let svg = std::fs::read_to_string(&path).unwrap();
+            let body = &svg[svg.find("<svg").unwrap()..];
+            assert!(html.contains(body), "{} is not inlined", path.display());
+        }
+    }
+    // Large synthetic faults: the findings say that every method isolates them all at ±A_M.
+    assert!(
+        html.contains("every method isolates the faulty sensor on 100 % of the samples"),
+        "{}",
+        &html[html.find("Findings").unwrap()..][..600]
+    );
+}
