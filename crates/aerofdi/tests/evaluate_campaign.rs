@@ -526,3 +526,54 @@ fn the_report_and_csv_files_state_what_the_results_are() {
         &html[html.find("Findings").unwrap()..][..600]
     );
 }
+
+#[test]
+fn the_campaign_kernel_counts_exactly_what_isolate_decides() {
+    let model = model();
+    let flight = flight(5000, 13);
+    let projector = Projector::new(&model).unwrap();
+    let (n, m) = (model.n_x(), model.n_u());
+    let buffers = ModelBuffers::new(&model);
+    let mut storage = buffers.model_storage();
+    let core = buffers.prepare(&mut storage).unwrap();
+    let mut buf = vec![0.0; Frame::len(n, m)];
+    let mut frame = Frame::new(n, m, &mut buf).unwrap();
+    let mut proj = projector.projections(flight.rows());
+    for k in flight.used_indices() {
+        core.load(&mut frame, flight.x_row(k), flight.u_row(k))
+            .unwrap();
+        proj.push(&projector, frame.residual()).unwrap();
+    }
+    // More samples than one task, and amplitudes from tiny to large.
+    let faults: Vec<(usize, Vec<f64>)> = (0..n)
+        .map(|i| (i, evaluate::offline::amplitudes(model.sensors[i].std, 7)))
+        .collect();
+    let points = evaluate::offline::campaign(&projector, &proj, &faults).unwrap();
+    assert_eq!(points.len(), n * 7 * 4);
+    let mut seen_partial = false;
+    for p in &points {
+        let sigma = model.sensors[p.sensor].std;
+        let (mut isolated, mut sum) = (0usize, 0.0);
+        for s in 0..proj.len() {
+            if let Some((j, est)) =
+                projector.isolate(&proj, s, p.sensor, p.amplitude / sigma)[p.method.index()]
+                && j == p.sensor
+            {
+                isolated += 1;
+                if p.amplitude != 0.0 {
+                    sum += ((est * sigma - p.amplitude) / p.amplitude).abs();
+                }
+            }
+        }
+        assert_eq!(p.isolated, isolated, "{p:?}");
+        assert!(
+            (p.relative_error_sum - sum).abs() <= 1e-9 * sum.max(1.0),
+            "{p:?} {sum}"
+        );
+        seen_partial |= isolated > 0 && isolated < proj.len();
+    }
+    assert!(
+        seen_partial,
+        "some amplitudes are neither always nor never isolated"
+    );
+}

@@ -9,10 +9,13 @@
 //!   `‖r‖² = ‖r₀‖² + 2a·w_iᵀ r₀ + a²‖w_i‖²` and `rᵀS_r⁻¹r = r₀ᵀS_r⁻¹r₀ + 2a·w_iᵀS_r⁻¹r₀ + a²·w_iᵀS_r⁻¹w_i`.
 //!
 //! So [`Projections::push`] computes `p⁰`, `t⁰`, `c⁰`, `r₀` and three norms once per sample
-//! (O(n²)), and [`Projector::isolate`] scores one `(i, a)` for all four methods in O(n), with the
+//! (O(n²)), and [`Projector::isolate`] decides one `(i, a)` for all four methods in O(n), with the
 //! same decision rules as `aerofdi_core::Model::isolate` (ties to the lowest index; `None` when
 //! `‖r‖² = 0` or `‖ρ‖² = 0`): Maha-Pr is `argmin_j q_j − 2|c_j|/‖r‖` (the core's `e_j²` minus a
 //! term common to all `j`), RBE-Pr `argmax_j |p_j|`, Maha-Tr and RBE-Tr `argmax_j |t_j|`.
+//! [`Projector::score`], the campaign's kernel, evaluates the same expressions for all the
+//! amplitudes of a sensor at once and only asks whether the faulty sensor wins, so its counts are
+//! exactly those of [`Projector::isolate`] (the benchmark and the numpy baseline agree on them).
 //!
 //! **Agreement with the core.** Both compute the same quantities, but in a different order of
 //! floating-point operations (`w̄ᵀ(r₀ + a w_i)` against `w̄ᵀr₀ + a·w̄ᵀw_i`), so the scores differ by a
@@ -279,7 +282,8 @@ impl Projector {
     }
 }
 
-/// Correct isolations and the sum of `|Â − A|/|A|` over them, for one method and amplitude.
+/// Correct isolations and the sum of `|Â − A|/|A|` over them (0 for `A = 0`), for one method and
+/// amplitude.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Tally {
     pub isolated: usize,
@@ -511,7 +515,10 @@ impl Projector {
                     if won {
                         let t = &mut tally[k * 4 + m];
                         t.isolated += 1;
-                        t.error_sum += ((estimate * sigma - amp) / amp).abs();
+                        // RFRE is undefined for A = 0 (an odd number of amplitudes).
+                        if amp != 0.0 {
+                            t.error_sum += ((estimate * sigma - amp) / amp).abs();
+                        }
                     }
                 }
             }

@@ -28,7 +28,8 @@ pub struct OfflinePoint {
     pub samples: usize,
     /// Samples whose `i_F` is the faulty sensor (`Σ_j N_OK_j,i` of eq 48).
     pub isolated: usize,
-    /// `Σ |Â − A| / |A|` over the correctly isolated samples, `Â` de-normalised (eq 45, 49).
+    /// `Σ |Â − A| / |A|` over the correctly isolated samples, `Â` de-normalised (eq 45, 49);
+    /// 0 for `A = 0`.
     pub relative_error_sum: f64,
 }
 
