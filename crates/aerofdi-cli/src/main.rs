@@ -24,6 +24,8 @@ enum Command {
     Monitor(cmd::monitor::Args),
     /// Write a faulty copy of a CSV flight log.
     Inject(cmd::inject::Args),
+    /// Fault-injection campaigns on evaluation flights and their report (paper §8–9).
+    Evaluate(cmd::evaluate::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -49,5 +51,6 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Fit(args) => cmd::fit::run(args),
         Command::Monitor(args) => cmd::monitor::run(args),
         Command::Inject(args) => cmd::inject::run(args),
+        Command::Evaluate(args) => cmd::evaluate::run(args),
     }
 }

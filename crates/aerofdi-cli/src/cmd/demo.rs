@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use aerofdi_sim::Role;
 
-use crate::cmd::{fit, simulate};
+use crate::cmd::{evaluate, fit, simulate};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -60,9 +60,26 @@ pub fn run(args: Args) -> anyhow::Result<()> {
 }
 
 fn finish(out: &Path, model: &Path, validation: &[PathBuf], total: Instant) -> anyhow::Result<()> {
-    let started = step("3/3 fault-injection campaigns on the validation flights (§8–9)");
-    let _ = (out, model, validation);
+    let started = step("3/3 fault-injection campaigns on the validation flights (§8–9) and report");
+    let report = out.join("report");
+    evaluate::run(evaluate::Args {
+        model: model.to_path_buf(),
+        flights: validation.to_vec(),
+        out: report.clone(),
+        sensors: Vec::new(),
+        amplitudes: 50,
+        onsets: 10,
+        window_s: 10.0,
+        skip_online: false,
+        max_fault: Vec::new(),
+        trace_method: "rbe-pr".into(),
+        no_timing: false,
+    })?;
     done(started);
-    println!("\ndemo finished in {:.1} s", total.elapsed().as_secs_f64());
+    println!(
+        "\ndemo finished in {:.1} s; open {}",
+        total.elapsed().as_secs_f64(),
+        report.join("report.html").display()
+    );
     Ok(())
 }
