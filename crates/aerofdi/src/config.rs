@@ -23,6 +23,9 @@ pub struct Config {
     /// The inputs u, assumed healthy (paper §2).
     #[serde(default)]
     pub inputs: Vec<InputConfig>,
+    /// Signals read for the sample rule (or `convert`) only.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub signals: Vec<SignalConfig>,
     #[serde(default)]
     pub stepwise: StepwiseConfig,
     #[serde(default)]
@@ -43,31 +46,174 @@ pub struct DataConfig {
     /// absent.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub use_when: Option<SampleRule>,
+    /// A run of rule-true samples lasting less than this (seconds) is not used; 0 keeps every run.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub min_duration_s: f64,
+    /// A run of rule-false samples lasting less than this (seconds) between two rule-true samples
+    /// is taken as part of the phase; 0 bridges nothing. Applied before `min_duration_s`.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub bridge_gaps_s: f64,
 }
 
-/// `[[sensors]]`: one sensor of x.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorConfig {
-    /// Column name in the flight logs.
-    pub name: String,
-    /// Unit, for tables and figures.
-    #[serde(default)]
-    pub unit: String,
-    /// The paper's A_M (§8): largest fault amplitude of campaigns, in the sensor's unit.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub max_fault: Option<f64>,
+/// How a signal's own samples are brought onto the common grid of a log (ULog, DataFlash).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Resample {
+    /// Straight line between the two samples around a grid time.
+    #[default]
+    Linear,
+    /// The latest sample at or before a grid time (zero-order hold).
+    Hold,
 }
 
-/// `[[inputs]]`: one input of u.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct InputConfig {
-    /// Column name in the flight logs.
-    pub name: String,
-    /// Unit, for tables and figures.
-    #[serde(default)]
-    pub unit: String,
+/// Where a signal comes from and how its raw values become the signal's unit: the keys shared by
+/// `[[sensors]]`, `[[inputs]]` and `[[signals]]`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Source {
+    /// The field in the log: a column (CSV, Parquet), `topic[:multi_id].field` (ULog),
+    /// `MSG[instance].Field` (DataFlash); the signal's name when absent.
+    pub source: Option<String>,
+    /// value = raw · scale + offset.
+    pub scale: f64,
+    pub offset: f64,
+    /// Resampling onto the grid of a log.
+    pub resample: Resample,
+    /// Grid samples farther than this (seconds) from the signal's samples are missing: for
+    /// `linear` a gap between two samples longer than this, for `hold` a sample older than this.
+    pub max_gap_s: f64,
+}
+
+impl Default for Source {
+    fn default() -> Self {
+        Source {
+            source: None,
+            scale: 1.0,
+            offset: 0.0,
+            resample: Resample::Linear,
+            max_gap_s: DEFAULT_MAX_GAP_S,
+        }
+    }
+}
+
+impl Source {
+    /// Applies `scale` and `offset`; the identity leaves the value's bits untouched.
+    pub fn convert(&self, raw: f64) -> f64 {
+        if self.scale == 1.0 && self.offset == 0.0 {
+            raw
+        } else {
+            raw * self.scale + self.offset
+        }
+    }
+
+    fn validate(&self, what: &str) -> std::result::Result<(), String> {
+        if !(self.scale.is_finite() && self.scale != 0.0) {
+            return Err(format!(
+                "{what}: scale must be a finite non-zero number, got {}",
+                self.scale
+            ));
+        }
+        if !self.offset.is_finite() {
+            return Err(format!(
+                "{what}: offset must be finite, got {}",
+                self.offset
+            ));
+        }
+        if !(self.max_gap_s.is_finite() && self.max_gap_s > 0.0) {
+            return Err(format!(
+                "{what}: max_gap_s must be a positive number of seconds, got {}",
+                self.max_gap_s
+            ));
+        }
+        if self.source.as_deref().is_some_and(|s| s.trim().is_empty()) {
+            return Err(format!("{what}: source is empty"));
+        }
+        Ok(())
+    }
+}
+
+/// Default of `max_gap_s`, seconds.
+pub const DEFAULT_MAX_GAP_S: f64 = 1.0;
+
+fn one() -> f64 {
+    1.0
+}
+fn default_max_gap() -> f64 {
+    DEFAULT_MAX_GAP_S
+}
+fn is_one(x: &f64) -> bool {
+    *x == 1.0
+}
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+fn is_default_max_gap(x: &f64) -> bool {
+    *x == DEFAULT_MAX_GAP_S
+}
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
+}
+
+/// Defines a signal table: its own keys plus the source keys shared by all signal tables
+/// (`source`, `scale`, `offset`, `resample`, `max_gap_s`; see [`Source`]). The keys are repeated in
+/// each struct rather than `#[serde(flatten)]`ed because flattening defeats `deny_unknown_fields`.
+macro_rules! signal_table {
+    ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $field:ident : $ty:ty,)* }) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+        #[serde(deny_unknown_fields)]
+        pub struct $name {
+            /// Signal name (and, without `source`, the column name in the flight logs).
+            pub name: String,
+            /// Unit, for tables and figures.
+            #[serde(default)]
+            pub unit: String,
+            $($(#[$fmeta])* pub $field: $ty,)*
+            /// The field in the log; the name when absent (see [`Source::source`]).
+            #[serde(default, skip_serializing_if = "Option::is_none")]
+            pub source: Option<String>,
+            #[serde(default = "one", skip_serializing_if = "is_one")]
+            pub scale: f64,
+            #[serde(default, skip_serializing_if = "is_zero")]
+            pub offset: f64,
+            #[serde(default, skip_serializing_if = "is_default")]
+            pub resample: Resample,
+            #[serde(default = "default_max_gap", skip_serializing_if = "is_default_max_gap")]
+            pub max_gap_s: f64,
+        }
+
+        impl $name {
+            /// Where the signal comes from and how it is converted.
+            pub fn source(&self) -> Source {
+                Source {
+                    source: self.source.clone(),
+                    scale: self.scale,
+                    offset: self.offset,
+                    resample: self.resample,
+                    max_gap_s: self.max_gap_s,
+                }
+            }
+        }
+    };
+}
+
+signal_table! {
+    /// `[[sensors]]`: one sensor of x.
+    SensorConfig {
+        /// The paper's A_M (§8): largest fault amplitude of campaigns, in the sensor's unit.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_fault: Option<f64>,
+    }
+}
+
+signal_table! {
+    /// `[[inputs]]`: one input of u.
+    InputConfig {}
+}
+
+signal_table! {
+    /// `[[signals]]`: a signal that is read and resampled but not modelled, e.g. for the sample
+    /// rule or `convert`.
+    SignalConfig {}
 }
 
 /// `[stepwise]`: regressor selection (§7), with MATLAB `stepwisefit` defaults.
@@ -174,13 +320,18 @@ impl Config {
                 self.sensors.len()
             ));
         }
+        for (key, v) in [
+            ("min_duration_s", d.min_duration_s),
+            ("bridge_gaps_s", d.bridge_gaps_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "data.{key} must be a non-negative number of seconds, got {v}"
+                ));
+            }
+        }
         let mut seen: Vec<&str> = vec![d.time_column.as_str()];
-        let names = self
-            .sensors
-            .iter()
-            .map(|s| ("sensors", s.name.as_str()))
-            .chain(self.inputs.iter().map(|s| ("inputs", s.name.as_str())));
-        for (table, name) in names {
+        for (table, name, source) in self.named_sources() {
             if name.is_empty() {
                 return Err(format!("{table}: a name is empty"));
             }
@@ -190,6 +341,7 @@ impl Config {
                 ));
             }
             seen.push(name);
+            source.validate(&format!("{table} `{name}`"))?;
         }
         for s in &self.sensors {
             if let Some(a) = s.max_fault
@@ -247,6 +399,23 @@ impl Config {
             ));
         }
         Ok(())
+    }
+
+    /// Every configured signal as (table, name, source): sensors, inputs, then `[[signals]]`.
+    pub fn named_sources(&self) -> Vec<(&'static str, &str, Source)> {
+        let sensors = self
+            .sensors
+            .iter()
+            .map(|s| ("sensors", s.name.as_str(), s.source()));
+        let inputs = self
+            .inputs
+            .iter()
+            .map(|s| ("inputs", s.name.as_str(), s.source()));
+        let signals = self
+            .signals
+            .iter()
+            .map(|s| ("signals", s.name.as_str(), s.source()));
+        sensors.chain(inputs).chain(signals).collect()
     }
 
     /// Names of the sensors, in model order.

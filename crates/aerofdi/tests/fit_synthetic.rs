@@ -38,6 +38,7 @@ fn flight(rows: usize, seed: u64) -> Flight {
         x: Vec::new(),
         u: Vec::new(),
         used: vec![true; rows],
+        missing: vec![false; rows],
         n_x: 3,
         n_u: 2,
     };

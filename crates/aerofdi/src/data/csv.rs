@@ -3,11 +3,9 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::data::{Flight, Plan, Table};
 
-/// How many bad cells an error message lists before it only counts.
-const LISTED: usize = 5;
+use crate::error::{Error, Result};
 
 /// Reads a CSV flight log with the columns `config` names.
 ///
@@ -16,6 +14,11 @@ const LISTED: usize = 5;
 /// the first few listed), a time that does not increase, a time step other than `sample_time`,
 /// and a flight in which the sample rule selects no row.
 pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
+    super::read_flight_as(path, config, super::Format::Csv)
+}
+
+/// The time column and the raw columns of `plan`, by header name.
+pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
     let err = |message: String| Error::Data {
         path: path.to_path_buf(),
         message,
@@ -44,36 +47,15 @@ pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
         }
     };
 
-    let time_col = find(&config.data.time_column, "time column")?;
-    let sensor_cols: Vec<usize> = config
-        .sensors
+    let time_col = find(&plan.time_column, "time column")?;
+    let cols: Vec<usize> = plan
+        .wanted
         .iter()
-        .map(|s| find(&s.name, "sensor"))
+        .map(|w| find(w.source_name(), w.role))
         .collect::<Result<_>>()?;
-    let input_cols: Vec<usize> = config
-        .inputs
-        .iter()
-        .map(|s| find(&s.name, "input"))
-        .collect::<Result<_>>()?;
-    let rule = config.data.use_when.as_ref();
-    let rule_cols: Vec<usize> = match rule {
-        Some(r) => r
-            .columns()
-            .map(|c| find(c, "sample rule"))
-            .collect::<Result<_>>()?,
-        None => Vec::new(),
-    };
 
-    let (n_x, n_u) = (sensor_cols.len(), input_cols.len());
-    let mut flight = Flight {
-        path: path.to_path_buf(),
-        time: Vec::new(),
-        x: Vec::new(),
-        u: Vec::new(),
-        used: Vec::new(),
-        n_x,
-        n_u,
-    };
+    let mut time = Vec::new();
+    let mut columns = vec![Vec::new(); cols.len()];
     let mut lines: Vec<u64> = Vec::new();
     let mut record = ::csv::StringRecord::new();
     loop {
@@ -95,55 +77,21 @@ pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
                 ))
             })
         };
-        let t = cell(time_col)?;
-        if !t.is_finite() {
-            return Err(err(format!(
-                "line {line}, column `{}`: time is missing or not finite",
-                header[time_col]
-            )));
+        time.push(cell(time_col)?);
+        for (column, &c) in columns.iter_mut().zip(&cols) {
+            column.push(cell(c)?);
         }
-        if let Some(&prev) = flight.time.last()
-            && t <= prev
-        {
-            return Err(err(format!(
-                "line {line}, column `{}`: time {t} does not increase (previous row: {prev})",
-                header[time_col]
-            )));
-        }
-        flight.time.push(t);
-        for &c in &sensor_cols {
-            flight.x.push(cell(c)?);
-        }
-        for &c in &input_cols {
-            flight.u.push(cell(c)?);
-        }
-        let used = match rule {
-            Some(r) => {
-                let mut all = true;
-                for (cond, &c) in r.conditions.iter().zip(&rule_cols) {
-                    all &= cond.holds(cell(c)?);
-                }
-                all
-            }
-            None => true,
-        };
-        flight.used.push(used);
         lines.push(line);
     }
-
-    if flight.rows() == 0 {
+    if time.is_empty() {
         return Err(err("no data rows after the header".into()));
     }
-    check_time_step(&flight.time, config.data.sample_time).map_err(err)?;
-    if flight.used_rows() == 0 {
-        let rule = rule.map_or("(all rows)".to_string(), |r| r.to_string());
-        return Err(err(format!(
-            "no row satisfies the sample rule `{rule}` ({} rows read)",
-            flight.rows()
-        )));
-    }
-    check_finite(&flight, &lines, config).map_err(err)?;
-    Ok(flight)
+    Ok(Table {
+        time,
+        columns,
+        time_name: header[time_col].clone(),
+        row_label: Box::new(move |k| format!("line {}", lines[k])),
+    })
 }
 
 fn csv_error(path: &Path, e: ::csv::Error) -> Error {
@@ -157,57 +105,6 @@ fn csv_error(path: &Path, e: ::csv::Error) -> Error {
             message: e.to_string(),
         },
     }
-}
-
-/// The median time step must equal `sample_time` within 1 %.
-fn check_time_step(time: &[f64], sample_time: f64) -> std::result::Result<(), String> {
-    let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
-    if steps.is_empty() {
-        return Ok(());
-    }
-    steps.sort_by(f64::total_cmp);
-    let median = steps[steps.len() / 2];
-    if (median - sample_time).abs() > 0.01 * sample_time {
-        return Err(format!(
-            "the time column steps by {median} s (median) but data.sample_time is {sample_time} s"
-        ));
-    }
-    Ok(())
-}
-
-/// Sensor and input values of used rows must be finite; all offenders are counted.
-fn check_finite(
-    flight: &Flight,
-    lines: &[u64],
-    config: &Config,
-) -> std::result::Result<(), String> {
-    let names: Vec<&str> = config
-        .sensors
-        .iter()
-        .map(|s| s.name.as_str())
-        .chain(config.inputs.iter().map(|s| s.name.as_str()))
-        .collect();
-    let mut count = 0usize;
-    let mut listed = Vec::new();
-    for k in flight.used_indices() {
-        let values = flight.x_row(k).iter().chain(flight.u_row(k));
-        for (v, name) in values.zip(&names) {
-            if !v.is_finite() {
-                count += 1;
-                if listed.len() < LISTED {
-                    listed.push(format!("line {} column `{name}` ({v})", lines[k]));
-                }
-            }
-        }
-    }
-    if count == 0 {
-        return Ok(());
-    }
-    let more = if count > listed.len() { ", …" } else { "" };
-    Err(format!(
-        "{count} missing or non-finite value(s) in rows the sample rule uses: {}{more}",
-        listed.join(", ")
-    ))
 }
 
 #[cfg(test)]

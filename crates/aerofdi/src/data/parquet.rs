@@ -1,0 +1,198 @@
+//! Parquet flight files (cargo feature `parquet`, on by default): a table like CSV, one column
+//! per signal, read and written with the `parquet` crate's column API (no Arrow, for build time).
+//!
+//! Readable column types: DOUBLE, FLOAT, INT32, INT64, BOOLEAN, flat (not nested or repeated);
+//! nulls are missing values. Written files hold one DOUBLE column per signal (null where missing),
+//! Snappy-compressed; other codecs on reading give the parquet crate's error, naming the file.
+
+use std::fs::File;
+use std::path::Path;
+use std::sync::Arc;
+
+use parquet::basic::{Compression, Repetition, Type as PhysicalType};
+use parquet::column::reader::{ColumnReader, ColumnReaderImpl};
+use parquet::data_type::{DataType, DoubleType};
+use parquet::file::properties::WriterProperties;
+use parquet::file::reader::{FileReader, SerializedFileReader};
+use parquet::file::writer::SerializedFileWriter;
+use parquet::schema::types::Type;
+
+use crate::data::{Plan, Table};
+use crate::error::{Error, Result};
+
+/// Records read per batch.
+const BATCH: usize = 8192;
+
+fn pq_error(path: &Path, e: parquet::errors::ParquetError) -> Error {
+    Error::Data {
+        path: path.to_path_buf(),
+        message: format!("Parquet: {e}"),
+    }
+}
+
+/// The time column and the raw columns of `plan`, by column name.
+pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
+    let err = |message: String| Error::Data {
+        path: path.to_path_buf(),
+        message,
+    };
+    let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let reader = SerializedFileReader::new(file).map_err(|e| pq_error(path, e))?;
+    let meta = reader.metadata();
+    let schema = meta.file_metadata().schema_descr();
+    let names: Vec<String> = schema.columns().iter().map(|c| c.path().string()).collect();
+    let find = |name: &str, role: &str| -> Result<usize> {
+        let mut hits = names.iter().enumerate().filter(|(_, h)| *h == name);
+        match (hits.next(), hits.next()) {
+            (Some((k, _)), None) => Ok(k),
+            (Some(_), Some(_)) => Err(err(format!("column `{name}` ({role}) appears twice"))),
+            (None, _) => Err(err(format!(
+                "column `{name}` ({role}) not found; the file has: {}",
+                names.join(", ")
+            ))),
+        }
+    };
+    let time_col = find(&plan.time_column, "time column")?;
+    let cols: Vec<usize> = plan
+        .wanted
+        .iter()
+        .map(|w| find(w.source_name(), w.role))
+        .collect::<Result<_>>()?;
+    for &c in cols.iter().chain([&time_col]) {
+        if schema.column(c).max_rep_level() > 0 {
+            return Err(err(format!(
+                "column `{}` is repeated (a list); only flat columns can be read",
+                names[c]
+            )));
+        }
+    }
+    let read_column = |c: usize| -> Result<Vec<f64>> {
+        let mut out = Vec::with_capacity(meta.file_metadata().num_rows().max(0) as usize);
+        for g in 0..reader.num_row_groups() {
+            let group = reader.get_row_group(g).map_err(|e| pq_error(path, e))?;
+            let column = group.get_column_reader(c).map_err(|e| pq_error(path, e))?;
+            let max_def = schema.column(c).max_def_level();
+            let fail = |e| pq_error(path, e);
+            match column {
+                ColumnReader::DoubleColumnReader(r) => read_all(r, max_def, &mut out, |v| v),
+                ColumnReader::FloatColumnReader(r) => read_all(r, max_def, &mut out, f64::from),
+                ColumnReader::Int32ColumnReader(r) => read_all(r, max_def, &mut out, f64::from),
+                ColumnReader::Int64ColumnReader(r) => read_all(r, max_def, &mut out, |v| v as f64),
+                ColumnReader::BoolColumnReader(r) => {
+                    read_all(r, max_def, &mut out, |v| f64::from(u8::from(v)))
+                }
+                _ => {
+                    return Err(err(format!(
+                        "column `{}` has type {}; readable are DOUBLE, FLOAT, INT32, INT64, \
+                         BOOLEAN",
+                        names[c],
+                        schema.column(c).physical_type()
+                    )));
+                }
+            }
+            .map_err(fail)?;
+        }
+        Ok(out)
+    };
+    let time = read_column(time_col)?;
+    let columns = cols
+        .iter()
+        .map(|&c| read_column(c))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Table {
+        time,
+        columns,
+        time_name: names[time_col].clone(),
+        row_label: Box::new(|k| format!("row {}", k + 1)),
+    })
+}
+
+/// Appends every value of a column chunk to `out` (NaN for nulls).
+fn read_all<T: DataType>(
+    mut r: ColumnReaderImpl<T>,
+    max_def: i16,
+    out: &mut Vec<f64>,
+    to_f64: impl Fn(T::T) -> f64,
+) -> parquet::errors::Result<()>
+where
+    T::T: Copy,
+{
+    loop {
+        let mut def = Vec::new();
+        let mut values = Vec::new();
+        let (records, _, _) = r.read_records(BATCH, Some(&mut def), None, &mut values)?;
+        if records == 0 {
+            return Ok(());
+        }
+        if max_def == 0 {
+            out.extend(values.iter().map(|&v| to_f64(v)));
+        } else {
+            let mut next = values.iter();
+            for &d in &def {
+                let v = if d == max_def {
+                    next.next().map(|&v| to_f64(v))
+                } else {
+                    None
+                };
+                out.push(v.unwrap_or(f64::NAN));
+            }
+        }
+    }
+}
+
+/// Writes `time` (REQUIRED DOUBLE `time_name`) and the `columns` (OPTIONAL DOUBLE, null where not
+/// finite) to a Parquet file.
+pub fn write(
+    path: &Path,
+    time_name: &str,
+    time: &[f64],
+    names: &[String],
+    columns: &[Vec<f64>],
+) -> Result<()> {
+    let fail = |e| pq_error(path, e);
+    let mut fields = vec![Arc::new(
+        Type::primitive_type_builder(time_name, PhysicalType::DOUBLE)
+            .with_repetition(Repetition::REQUIRED)
+            .build()
+            .map_err(fail)?,
+    )];
+    for name in names {
+        fields.push(Arc::new(
+            Type::primitive_type_builder(name, PhysicalType::DOUBLE)
+                .with_repetition(Repetition::OPTIONAL)
+                .build()
+                .map_err(fail)?,
+        ));
+    }
+    let schema = Arc::new(
+        Type::group_type_builder("flight")
+            .with_fields(fields)
+            .build()
+            .map_err(fail)?,
+    );
+    let props = Arc::new(
+        WriterProperties::builder()
+            .set_compression(Compression::SNAPPY)
+            .build(),
+    );
+    let file = File::create(path).map_err(|e| Error::io(path, e))?;
+    let mut writer = SerializedFileWriter::new(file, schema, props).map_err(fail)?;
+    let mut group = writer.next_row_group().map_err(fail)?;
+    let mut k = 0;
+    while let Some(mut column) = group.next_column().map_err(fail)? {
+        let typed = column.typed::<DoubleType>();
+        if k == 0 {
+            typed.write_batch(time, None, None).map_err(fail)?;
+        } else {
+            let col = &columns[k - 1];
+            let values: Vec<f64> = col.iter().copied().filter(|v| v.is_finite()).collect();
+            let def: Vec<i16> = col.iter().map(|v| i16::from(v.is_finite())).collect();
+            typed.write_batch(&values, Some(&def), None).map_err(fail)?;
+        }
+        column.close().map_err(fail)?;
+        k += 1;
+    }
+    group.close().map_err(fail)?;
+    writer.close().map_err(fail)?;
+    Ok(())
+}

@@ -1,0 +1,447 @@
+//! PX4 ULog files (`.ulg`), read with PX4's own `px4-ulog` crate, which follows the format's
+//! definitions, multi-id subscriptions, nested and padded types, appended data sections (crash
+//! dumps) and tagged logging, and stops at a broken record instead of guessing.
+//!
+//! A signal's source is `topic.field` or `topic:multi_id.field`, with the flattened field names
+//! that pyulog and `aerofdi inspect` print: `accelerometer_m_s2[0]`, `esc[3].esc_rpm`. Its time
+//! is the topic's `timestamp` field (µs, converted to seconds). A log cut off in the middle of
+//! its last record (power loss) is read up to it; a malformed record is an error, since
+//! everything after it would be silently lost.
+
+use std::collections::HashMap;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use px4_ulog::stream_parser::file_reader::{
+    Message, SimpleCallbackResult, read_file_with_simple_callback,
+};
+use px4_ulog::stream_parser::model::Completeness;
+use px4_ulog::stream_parser::model::FlattenedFieldType as Kind;
+use px4_ulog::stream_parser::model::{ParameterDefaultMessage, ParameterMessage};
+
+use crate::data::Series;
+use crate::data::resample::sort_samples;
+use crate::error::{Error, Result};
+
+/// The 7 bytes every ULog file starts with (then the version byte and the start time).
+const MAGIC: [u8; 7] = [0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35];
+
+/// A whole ULog file in memory: topics with their raw records, info, parameters, dropouts.
+#[derive(Debug, Clone)]
+pub struct ULog {
+    pub path: PathBuf,
+    /// Format version from the header.
+    pub version: u8,
+    /// Start of logging, µs (header).
+    pub start_us: u64,
+    /// Topics with at least one data message, sorted by name and multi-id.
+    pub topics: Vec<Topic>,
+    /// Information messages (`I`), key and printable value, in file order.
+    pub info: Vec<(String, String)>,
+    /// Multi-information keys (`M`) with their number of parts.
+    pub multi_info: Vec<(String, usize)>,
+    /// Initial parameters (definitions section), name and value.
+    pub params: Vec<(String, f64)>,
+    /// Parameter changes during logging.
+    pub param_changes: usize,
+    /// Default-parameter messages (`Q`).
+    pub default_params: usize,
+    /// Logged strings (`L`) and tagged logged strings (`C`).
+    pub logged: usize,
+    pub tagged: usize,
+    /// Dropouts: time of the last data message before it (µs) and duration (ms).
+    pub dropouts: Vec<(u64, u16)>,
+    /// Whether the data section ended cleanly, was cut off or hit a malformed record.
+    pub completeness: Completeness,
+}
+
+/// One subscription (topic and multi-id) and its data messages.
+#[derive(Debug, Clone)]
+pub struct Topic {
+    pub name: String,
+    pub multi_id: u8,
+    /// Flattened fields (padding excluded), in format order.
+    pub fields: Vec<Field>,
+    /// `timestamp` of each message, µs; empty when the format has none.
+    pub timestamps: Vec<u64>,
+    /// Raw messages, `record_len` bytes each (including the 2-byte msg_id).
+    records: Vec<u8>,
+    record_len: usize,
+}
+
+/// A flattened field: name, scalar type and byte offset in a record.
+#[derive(Debug, Clone)]
+pub struct Field {
+    pub name: String,
+    pub kind: Kind,
+    offset: usize,
+}
+
+impl Field {
+    /// The C type name of the field, as in the format definition.
+    pub fn type_name(&self) -> &'static str {
+        match self.kind {
+            Kind::Int8 => "int8_t",
+            Kind::UInt8 => "uint8_t",
+            Kind::Int16 => "int16_t",
+            Kind::UInt16 => "uint16_t",
+            Kind::Int32 => "int32_t",
+            Kind::UInt32 => "uint32_t",
+            Kind::Int64 => "int64_t",
+            Kind::UInt64 => "uint64_t",
+            Kind::Float => "float",
+            Kind::Double => "double",
+            Kind::Bool => "bool",
+            Kind::Char => "char",
+        }
+    }
+
+    fn size(&self) -> usize {
+        match self.kind {
+            Kind::Int8 | Kind::UInt8 | Kind::Bool | Kind::Char => 1,
+            Kind::Int16 | Kind::UInt16 => 2,
+            Kind::Int32 | Kind::UInt32 | Kind::Float => 4,
+            Kind::Int64 | Kind::UInt64 | Kind::Double => 8,
+        }
+    }
+
+    /// The field's value in `record`, as f64; `None` when the record is too short.
+    fn decode(&self, record: &[u8]) -> Option<f64> {
+        let b = record.get(self.offset..self.offset + self.size())?;
+        let a = |n: usize| -> [u8; 8] {
+            let mut out = [0u8; 8];
+            out[..n].copy_from_slice(&b[..n]);
+            out
+        };
+        Some(match self.kind {
+            Kind::Int8 => b[0] as i8 as f64,
+            Kind::UInt8 | Kind::Bool | Kind::Char => b[0] as f64,
+            Kind::Int16 => i16::from_le_bytes([b[0], b[1]]) as f64,
+            Kind::UInt16 => u16::from_le_bytes([b[0], b[1]]) as f64,
+            Kind::Int32 => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+            Kind::UInt32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+            Kind::Float => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+            Kind::Int64 => i64::from_le_bytes(a(8)) as f64,
+            Kind::UInt64 => u64::from_le_bytes(a(8)) as f64,
+            Kind::Double => f64::from_le_bytes(a(8)),
+        })
+    }
+}
+
+impl Topic {
+    /// Number of data messages.
+    pub fn len(&self) -> usize {
+        self.records.len().checked_div(self.record_len).unwrap_or(0)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// `name` or `name:multi_id` (multi-id 0 is the default).
+    pub fn label(&self) -> String {
+        if self.multi_id == 0 {
+            self.name.clone()
+        } else {
+            format!("{}:{}", self.name, self.multi_id)
+        }
+    }
+
+    /// Values of field `k` in all messages.
+    pub fn values(&self, k: usize) -> Vec<f64> {
+        let field = &self.fields[k];
+        self.records
+            .chunks_exact(self.record_len.max(1))
+            .map(|r| field.decode(r).unwrap_or(f64::NAN))
+            .collect()
+    }
+
+    /// Value of field `k` in the first message.
+    pub fn first_value(&self, k: usize) -> Option<f64> {
+        self.fields[k].decode(self.records.get(..self.record_len)?)
+    }
+
+    /// Index of the field called `name`.
+    pub fn field(&self, name: &str) -> Option<usize> {
+        self.fields.iter().position(|f| f.name == name)
+    }
+}
+
+impl ULog {
+    /// Reads a whole ULog file. Errors name the file: not a ULog file, a broken header or
+    /// definitions section, an unreadable file.
+    pub fn read(path: &Path) -> Result<ULog> {
+        let err = |message: String| Error::Data {
+            path: path.to_path_buf(),
+            message,
+        };
+        let mut header = [0u8; 16];
+        let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+        let got = read_up_to(&mut file, &mut header).map_err(|e| Error::io(path, e))?;
+        if got < 16 || header[..7] != MAGIC {
+            return Err(err(format!(
+                "not a ULog file: it does not start with the 16-byte ULog header ({got} bytes \
+                 read)"
+            )));
+        }
+        let version = header[7];
+        let start_us = u64::from_le_bytes([
+            header[8], header[9], header[10], header[11], header[12], header[13], header[14],
+            header[15],
+        ]);
+        let text_path = path
+            .to_str()
+            .ok_or_else(|| err("the ULog reader needs a path that is valid UTF-8".into()))?;
+
+        let mut log = ULog {
+            path: path.to_path_buf(),
+            version,
+            start_us,
+            topics: Vec::new(),
+            info: Vec::new(),
+            multi_info: Vec::new(),
+            params: Vec::new(),
+            param_changes: 0,
+            default_params: 0,
+            logged: 0,
+            tagged: 0,
+            dropouts: Vec::new(),
+            completeness: Completeness::Complete,
+        };
+        let mut index: HashMap<(String, u8), usize> = HashMap::new();
+        // msg_id → topic index, re-checked by name since a msg_id can be reused after removal.
+        let mut by_id: Vec<Option<usize>> = Vec::new();
+        let mut last_timestamp = 0u64;
+        let mut problem: Option<String> = None;
+        let mut callback = |message: &Message| {
+            match message {
+                Message::Data(d) => {
+                    let format = d.flattened_format;
+                    let id = d.msg_id as usize;
+                    let multi = d.multi_id.value();
+                    let cached = by_id.get(id).copied().flatten().filter(|&k| {
+                        let t: &Topic = &log.topics[k];
+                        t.multi_id == multi && t.name == format.message_name
+                    });
+                    let k = match cached {
+                        Some(k) => k,
+                        None => {
+                            let key = (format.message_name.clone(), multi);
+                            let k = *index.entry(key).or_insert_with(|| {
+                                log.topics.push(new_topic(format, multi, d.data.len()));
+                                log.topics.len() - 1
+                            });
+                            if by_id.len() <= id {
+                                by_id.resize(id + 1, None);
+                            }
+                            by_id[id] = Some(k);
+                            k
+                        }
+                    };
+                    let topic = &mut log.topics[k];
+                    if d.data.len() != topic.record_len {
+                        problem.get_or_insert_with(|| {
+                            format!(
+                                "topic `{}`: a message of {} bytes where the format has {}",
+                                topic.label(),
+                                d.data.len(),
+                                topic.record_len
+                            )
+                        });
+                        return SimpleCallbackResult::Stop;
+                    }
+                    if let Some(ts) = &format.timestamp_field {
+                        let t = ts.parse_timestamp(d.data);
+                        topic.timestamps.push(t);
+                        last_timestamp = t;
+                    }
+                    topic.records.extend_from_slice(d.data);
+                }
+                Message::InfoMessage(m) => log
+                    .info
+                    .push((m.key.to_string(), info_value(m.type_str, m.value))),
+                Message::MultiInfoMessage(m) => {
+                    match log.multi_info.iter_mut().find(|(k, _)| k == m.key) {
+                        Some((_, n)) => *n += 1,
+                        None => log.multi_info.push((m.key.to_string(), 1)),
+                    }
+                }
+                Message::ParameterMessage(p) => {
+                    let (name, value, stage) = match p {
+                        ParameterMessage::Float(n, v, s) => (*n, *v as f64, s),
+                        ParameterMessage::Int32(n, v, s) => (*n, *v as f64, s),
+                    };
+                    if matches!(stage, px4_ulog::stream_parser::model::LogStage::Definitions) {
+                        log.params.push((name.to_string(), value));
+                    } else {
+                        log.param_changes += 1;
+                    }
+                }
+                Message::ParameterDefaultMessage(
+                    ParameterDefaultMessage::Float(..) | ParameterDefaultMessage::Int32(..),
+                ) => log.default_params += 1,
+                Message::LoggedMessage(_) => log.logged += 1,
+                Message::TaggedLoggedMessage(_) => log.tagged += 1,
+                Message::DropoutMessage(m) => log.dropouts.push((last_timestamp, m.duration_ms)),
+                Message::SyncMessage(_) | Message::RemoveLoggedMessage(_) => {}
+            }
+            SimpleCallbackResult::KeepReading
+        };
+        let completeness =
+            read_file_with_simple_callback(text_path, &mut callback).map_err(|e| {
+                err(format!(
+                    "not a readable ULog file: {}",
+                    short(&e.to_string())
+                ))
+            })?;
+        if let Some(p) = problem {
+            return Err(err(p));
+        }
+        log.completeness = completeness;
+        log.topics
+            .sort_by(|a, b| (&a.name, a.multi_id).cmp(&(&b.name, b.multi_id)));
+        Ok(log)
+    }
+
+    /// The topic `name` with multi-id `multi`.
+    pub fn topic(&self, name: &str, multi: u8) -> Option<&Topic> {
+        self.topics
+            .iter()
+            .find(|t| t.name == name && t.multi_id == multi)
+    }
+
+    /// The samples of `source` (`topic[:multi_id].field`), time in seconds, values as logged.
+    /// Errors name the source and list what exists instead. A malformed record is an error.
+    pub fn series(&self, source: &str) -> Result<Series> {
+        let err = |message: String| Error::Data {
+            path: self.path.clone(),
+            message,
+        };
+        if let Completeness::MalformedRecord(what) = &self.completeness {
+            return Err(err(format!(
+                "the data section has a malformed record, the rest of the log is unreadable: {}",
+                short(what)
+            )));
+        }
+        let (name, multi, field) = parse_source(source).map_err(&err)?;
+        let topic = self.topic(name, multi).ok_or_else(|| {
+            let ids: Vec<String> = self
+                .topics
+                .iter()
+                .filter(|t| t.name == name)
+                .map(|t| t.multi_id.to_string())
+                .collect();
+            if ids.is_empty() {
+                err(format!(
+                    "source `{source}`: the log has no data for topic `{name}` (see `aerofdi \
+                     inspect`)"
+                ))
+            } else {
+                err(format!(
+                    "source `{source}`: topic `{name}` has no multi-id {multi}; it has {}",
+                    ids.join(", ")
+                ))
+            }
+        })?;
+        let k = topic.field(field).ok_or_else(|| {
+            let names: Vec<&str> = topic.fields.iter().map(|f| f.name.as_str()).collect();
+            err(format!(
+                "source `{source}`: topic `{}` has no field `{field}`; its fields are: {}",
+                topic.label(),
+                names.join(", ")
+            ))
+        })?;
+        if topic.timestamps.len() != topic.len() {
+            return Err(err(format!(
+                "source `{source}`: topic `{}` has no uint64 `timestamp` field",
+                topic.label()
+            )));
+        }
+        let mut time: Vec<f64> = topic.timestamps.iter().map(|&t| t as f64 * 1e-6).collect();
+        let mut values = topic.values(k);
+        sort_samples(&mut time, &mut values);
+        Ok(Series { time, values })
+    }
+}
+
+/// `topic.field` or `topic:multi.field` → (topic, multi, field).
+fn parse_source(source: &str) -> std::result::Result<(&str, u8, &str), String> {
+    let bad = || {
+        format!(
+            "source `{source}` is not of the form `topic.field` or `topic:multi_id.field` (ULog)"
+        )
+    };
+    let (topic, field) = source.split_once('.').ok_or_else(bad)?;
+    let (name, multi) = match topic.split_once(':') {
+        Some((name, multi)) => (name, multi.parse::<u8>().map_err(|_| bad())?),
+        None => (topic, 0),
+    };
+    if name.is_empty() || field.is_empty() {
+        return Err(bad());
+    }
+    Ok((name, multi, field))
+}
+
+fn new_topic(
+    format: &px4_ulog::stream_parser::model::FlattenedFormat,
+    multi: u8,
+    len: usize,
+) -> Topic {
+    Topic {
+        name: format.message_name.clone(),
+        multi_id: multi,
+        fields: format
+            .field_iter()
+            .map(|f| Field {
+                name: f.flattened_field_name.clone(),
+                kind: f.field_type.clone(),
+                offset: f.offset as usize,
+            })
+            .collect(),
+        timestamps: Vec::new(),
+        records: Vec::new(),
+        record_len: len,
+    }
+}
+
+/// A printable information value: text for `char[n]`, a number for scalar types.
+fn info_value(type_str: &str, value: &[u8]) -> String {
+    let le = |n: usize| -> Option<[u8; 8]> {
+        let mut out = [0u8; 8];
+        out[..n].copy_from_slice(value.get(..n)?);
+        Some(out)
+    };
+    let number = match type_str {
+        "int32_t" => le(4).map(|b| i32::from_le_bytes([b[0], b[1], b[2], b[3]]).to_string()),
+        "uint32_t" => le(4).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]).to_string()),
+        "int64_t" => le(8).map(|b| i64::from_le_bytes(b).to_string()),
+        "uint64_t" => le(8).map(|b| u64::from_le_bytes(b).to_string()),
+        "float" => le(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]).to_string()),
+        "double" => le(8).map(|b| f64::from_le_bytes(b).to_string()),
+        _ => None,
+    };
+    number.unwrap_or_else(|| {
+        String::from_utf8_lossy(value)
+            .trim_end_matches('\0')
+            .to_string()
+    })
+}
+
+/// The first 300 characters of a (possibly huge) parser message.
+fn short(text: &str) -> String {
+    match text.char_indices().nth(300) {
+        Some((k, _)) => format!("{} …", &text[..k]),
+        None => text.to_string(),
+    }
+}
+
+fn read_up_to(file: &mut std::fs::File, buf: &mut [u8]) -> std::io::Result<usize> {
+    let mut got = 0;
+    while got < buf.len() {
+        match file.read(&mut buf[got..])? {
+            0 => break,
+            n => got += n,
+        }
+    }
+    Ok(got)
+}
