@@ -175,9 +175,11 @@ impl ULog {
             path: path.to_path_buf(),
             message,
         };
-        let mut header = [0u8; 16];
+        // Header (16 bytes) and the flag-bits message that follows it (3 + 40 bytes).
+        let mut header = [0u8; 59];
         let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
         let got = read_up_to(&mut file, &mut header).map_err(|e| Error::io(path, e))?;
+        let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
         if got < 16 || header[..7] != MAGIC {
             return Err(err(format!(
                 "not a ULog file: it does not start with the 16-byte ULog header ({got} bytes \
@@ -297,7 +299,27 @@ impl ULog {
         if let Some(p) = problem {
             return Err(err(p));
         }
-        log.completeness = completeness;
+        if log.topics.is_empty() {
+            return Err(err(format!(
+                "no data message: the file ends in its header or definitions section \
+                 ({completeness:?}); it is cut off or not a flight log"
+            )));
+        }
+        // The crate reads each appended section up to the end of the file: a file cut before an
+        // appended offset still ends "cleanly" there, so check the offsets against its length.
+        let appended_beyond_end = got == header.len()
+            && header[18] == b'B'
+            && (0..3).any(|k| {
+                let at = 16 + 3 + 16 + 8 * k;
+                let mut b = [0u8; 8];
+                b.copy_from_slice(&header[at..at + 8]);
+                let offset = u64::from_le_bytes(b);
+                offset != 0 && offset >= file_len
+            });
+        log.completeness = match completeness {
+            Completeness::Complete if appended_beyond_end => Completeness::Truncated,
+            other => other,
+        };
         log.topics
             .sort_by(|a, b| (&a.name, a.multi_id).cmp(&(&b.name, b.multi_id)));
         Ok(log)
