@@ -213,7 +213,7 @@ fn topics_counts_and_first_values_agree_with_pyulog() {
         let s = log.series(&source).unwrap();
         assert_eq!(s.values.len(), count);
         assert_eq!(s.values[0], first);
-        assert_eq!(s.time[0], t0 as f64 * 1e-6);
+        assert_eq!(s.time[0], t0 as f64 / 1e6);
     }
 }
 

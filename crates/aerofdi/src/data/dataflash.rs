@@ -265,7 +265,7 @@ impl DataFlash {
                 "source `{source}`: message `{name}` has no `TimeUS` field"
             ))
         })?;
-        let mut time: Vec<f64> = msg.values(t).iter().map(|us| us * 1e-6).collect();
+        let mut time: Vec<f64> = msg.values(t).iter().map(|us| us / 1e6).collect();
         let mut values = msg.values(k);
         if let Some(i) = instance {
             let col = ["I", "Instance", "C"]

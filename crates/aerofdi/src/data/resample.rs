@@ -11,6 +11,9 @@
 
 use crate::config::Resample;
 
+/// Times closer than this (1 ns, far below the µs resolution of the logs) are the same time.
+pub const SAME_TIME_S: f64 = 1e-9;
+
 /// The grid `start + k·dt`, `k = 0, 1, …` up to `end` (each time computed from `k`, not summed).
 pub fn grid(start: f64, end: f64, dt: f64) -> Vec<f64> {
     let steps = ((end - start) / dt + 1e-9).floor();
@@ -35,7 +38,7 @@ pub fn resample(
     // `next` = number of samples with time <= t (grid increases, so it only grows).
     let mut next = 0usize;
     for &t in grid {
-        while next < times.len() && times[next] <= t {
+        while next < times.len() && times[next] <= t + SAME_TIME_S {
             next += 1;
         }
         let v = if next == 0 {
@@ -51,7 +54,7 @@ pub fn resample(
                     }
                 }
                 Resample::Linear => {
-                    if times[i] == t {
+                    if (times[i] - t).abs() <= SAME_TIME_S {
                         values[i]
                     } else if next == times.len() || times[next] - times[i] > max_gap_s {
                         f64::NAN

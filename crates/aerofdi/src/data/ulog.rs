@@ -379,7 +379,7 @@ impl ULog {
                 topic.label()
             )));
         }
-        let mut time: Vec<f64> = topic.timestamps.iter().map(|&t| t as f64 * 1e-6).collect();
+        let mut time: Vec<f64> = topic.timestamps.iter().map(|&t| t as f64 / 1e6).collect();
         let mut values = topic.values(k);
         sort_samples(&mut time, &mut values);
         Ok(Series { time, values })
