@@ -241,3 +241,88 @@ fn random_damage_never_panics() {
         }
     }
 }
+
+/// A flight whose `GAP` message stops for 5 s: those grid rows are missing, excluded from the
+/// fit and counted; the model equals a fit on the flight with those rows removed.
+#[test]
+fn missing_samples_are_excluded_from_fitting_and_counted() {
+    let mut b = fmt(128, "FMT", "BBnNZ", "Type,Length,Name,Format,Columns", 89);
+    b.extend(fmt(131, "SIG", "Qfff", "TimeUS,A,B,U", 23));
+    b.extend(fmt(132, "GAP", "Qf", "TimeUS,D", 15));
+    let mut noise = Noise::new(3);
+    for k in 0..600u64 {
+        let t = k * 100_000 + 3_000 * (k % 3); // uneven: 0, 3, 6 ms late
+        let u = noise.next() as f32;
+        let a = u + 0.1 * noise.next() as f32;
+        let bb = 2.0 * a - u + 0.1 * noise.next() as f32;
+        let mut p = t.to_le_bytes().to_vec();
+        for v in [a, bb, u] {
+            p.extend(v.to_le_bytes());
+        }
+        b.extend(message(131, &p));
+        if !(200..250).contains(&k) {
+            let mut p = t.to_le_bytes().to_vec();
+            p.extend((a - bb + 0.1 * noise.next() as f32).to_le_bytes());
+            b.extend(message(132, &p));
+        }
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "gap.bin", &b);
+    let config = Config::parse(
+        r#"
+[data]
+time_column = "t"
+sample_time = 0.1
+[[sensors]]
+name = "a"
+source = "SIG.A"
+[[sensors]]
+name = "b"
+source = "SIG.B"
+[[sensors]]
+name = "d"
+source = "GAP.D"
+max_gap_s = 0.5
+[[inputs]]
+name = "u"
+source = "SIG.U"
+"#,
+        Path::new("gap.toml"),
+    )
+    .unwrap();
+    let f = read_flight(&path, &config).unwrap();
+    assert_eq!(f.rows(), 600);
+    // GAP's samples around the hole, at 19.903 s and 25.003 s, are 5.1 s apart: the grid rows
+    // from 20.0 s to 25.0 s (200–250) are missing.
+    let missing: Vec<usize> = (0..f.rows()).filter(|&k| f.missing[k]).collect();
+    assert_eq!(missing, (200..=250).collect::<Vec<_>>());
+    assert_eq!((f.missing_rows(), f.used_rows()), (51, 549));
+    assert!(
+        f.summary()
+            .contains("600 rows, 549 used, 51 with a missing")
+    );
+    let model = aerofdi::fit(&config, &[f.clone()], &[]).unwrap();
+    assert_eq!(model.training_files[0].used_rows, 549);
+    assert!(
+        model
+            .residual_covariance
+            .iter()
+            .flatten()
+            .all(|v| v.is_finite())
+    );
+    // The same fit on the flight with the missing rows cut out.
+    let keep: Vec<usize> = f.used_indices().collect();
+    let cut = aerofdi::Flight {
+        path: f.path.clone(),
+        time: keep.iter().map(|&k| f.time[k]).collect(),
+        x: keep.iter().flat_map(|&k| f.x_row(k).to_vec()).collect(),
+        u: keep.iter().flat_map(|&k| f.u_row(k).to_vec()).collect(),
+        used: vec![true; keep.len()],
+        missing: vec![false; keep.len()],
+        n_x: f.n_x,
+        n_u: f.n_u,
+    };
+    let mut again = aerofdi::fit(&config, &[cut], &[]).unwrap();
+    again.training_files[0].rows = 600;
+    assert_eq!(model, again);
+}

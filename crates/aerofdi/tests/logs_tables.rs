@@ -1,0 +1,152 @@
+//! Tables (CSV, Parquet) and conversion: the same flight in either format gives the same model;
+//! missing samples of a resampled log are excluded from fitting and counted.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use aerofdi::data::{read_flight, read_signals, write::write_signals};
+use aerofdi::{Config, Flight, Model};
+
+/// The model with the flight file paths blanked (they differ by construction).
+fn without_paths(mut m: Model) -> Model {
+    for f in m
+        .training_files
+        .iter_mut()
+        .chain(m.validation_files.iter_mut())
+    {
+        f.path = PathBuf::new();
+    }
+    m
+}
+
+fn same_data(a: &Flight, b: &Flight) {
+    assert_eq!(a.time, b.time);
+    assert_eq!(a.used, b.used);
+    assert_eq!(a.missing, b.missing);
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&a.x), bits(&b.x));
+    assert_eq!(bits(&a.u), bits(&b.u));
+}
+
+#[cfg(feature = "parquet")]
+#[test]
+fn parquet_and_csv_of_the_citation_flights_give_identical_models() {
+    let Some((a, b)) = common::citation() else {
+        return;
+    };
+    let config = common::citation_config();
+    let dir = tempfile::tempdir().unwrap();
+    let convert = |csv: &Path, ext: &str| -> PathBuf {
+        let out = dir
+            .path()
+            .join(csv.file_stem().unwrap())
+            .with_extension(ext);
+        write_signals(
+            &read_signals(csv, &config).unwrap(),
+            &config.data.time_column,
+            &out,
+        )
+        .unwrap();
+        out
+    };
+    let (pa, pb) = (convert(&a, "parquet"), convert(&b, "parquet"));
+    let (ca, cb) = (convert(&a, "csv"), convert(&b, "csv"));
+    let read = |p: &Path| read_flight(p, &config).unwrap();
+    let (fa, fb) = (read(&a), read(&b));
+    for (orig, parquet, csv) in [(&fa, read(&pa), read(&ca)), (&fb, read(&pb), read(&cb))] {
+        same_data(orig, &parquet);
+        same_data(orig, &csv);
+    }
+    let m_csv = aerofdi::fit(&config, &[fa], &[fb]).unwrap();
+    let m_pq = aerofdi::fit(&config, &[read(&pa)], &[read(&pb)]).unwrap();
+    assert_eq!(m_csv.training_files[0].used_rows, 42_400);
+    assert_eq!(without_paths(m_csv), without_paths(m_pq));
+}
+
+const TABLE_CONFIG: &str = r#"
+[data]
+time_column = "t"
+sample_time = 0.1
+use_when = "speed > 10"
+[[sensors]]
+name = "a"
+[[sensors]]
+name = "b"
+source = "b_raw"
+scale = 2.0
+offset = -1.0
+[[inputs]]
+name = "c"
+"#;
+
+fn table_config() -> Config {
+    Config::parse(TABLE_CONFIG, Path::new("t.toml")).unwrap()
+}
+
+#[test]
+fn table_columns_are_found_by_source_and_converted() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("f.csv");
+    std::fs::write(&path, "t,a,b_raw,c,speed\n0,1,2,3,20\n0.1,4,5,6,5\n").unwrap();
+    let f = read_flight(&path, &table_config()).unwrap();
+    assert_eq!(f.x, vec![1.0, 3.0, 4.0, 9.0]);
+    assert_eq!(f.used, vec![true, false]);
+    std::fs::write(&path, "t,a,b,c,speed\n0,1,2,3,20\n").unwrap();
+    let msg = read_flight(&path, &table_config()).unwrap_err().to_string();
+    assert!(msg.contains("column `b_raw` (sensor) not found"), "{msg}");
+}
+
+#[cfg(feature = "parquet")]
+#[test]
+fn parquet_errors_name_the_file_row_and_column() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("f.parquet");
+    let names = ["a", "b_raw", "c", "speed"].map(String::from);
+    let nan = f64::NAN;
+    let columns = vec![
+        vec![1.0, nan, 3.0],
+        vec![1.0, 2.0, 3.0],
+        vec![0.0, 1.0, 0.5],
+        vec![20.0, 20.0, nan],
+    ];
+    aerofdi::data::parquet::write(&path, "t", &[0.0, 0.1, 0.2], &names, &columns).unwrap();
+    let msg = read_flight(&path, &table_config()).unwrap_err().to_string();
+    assert!(
+        msg.contains("f.parquet")
+            && msg.contains("1 missing or non-finite value(s)")
+            && msg.contains("row 2 column `a`"),
+        "{msg}"
+    );
+    let text = aerofdi::data::inspect::inspect(&path).unwrap();
+    assert!(
+        text.contains("5 columns, 3 rows") && text.contains("b_raw"),
+        "{text}"
+    );
+    // Not a Parquet file.
+    let bad = dir.path().join("bad.parquet");
+    std::fs::write(&bad, "t,a\n0,1\n").unwrap();
+    let msg = read_flight(&bad, &table_config()).unwrap_err().to_string();
+    assert!(
+        msg.contains("bad.parquet") && msg.contains("Parquet"),
+        "{msg}"
+    );
+    // A truncated Parquet file.
+    let bytes = std::fs::read(&path).unwrap();
+    for cut in [0, 4, bytes.len() / 2, bytes.len() - 1] {
+        std::fs::write(&bad, &bytes[..cut]).unwrap();
+        let msg = read_flight(&bad, &table_config()).unwrap_err().to_string();
+        assert!(msg.contains("bad.parquet"), "{msg}");
+    }
+}
+
+#[test]
+fn an_unknown_extension_is_an_error() {
+    let msg = read_flight(Path::new("flight.txt"), &table_config())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("flight.txt") && msg.contains("unknown flight file extension"),
+        "{msg}"
+    );
+}
