@@ -348,7 +348,11 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
             message: "none of the configured signals has a sample".into(),
         });
     }
-    let time = resample::grid(start, end, dt);
+    // Log times are whole microseconds: so are the grid times (exact, and printed short).
+    let time: Vec<f64> = resample::grid(start, end, dt)
+        .into_iter()
+        .map(|t| (t * 1e6).round() / 1e6)
+        .collect();
     let columns = series
         .iter()
         .zip(&plan.wanted)
