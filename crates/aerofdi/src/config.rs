@@ -615,6 +615,79 @@ name = "c"
         assert!(!rule.conditions[0].holds(f64::NAN));
     }
 
+    const SOURCES: &str = r#"
+[data]
+time_column = "t"
+sample_time = 0.1
+use_when = "tas > 20 and zlaser > 30"
+min_duration_s = 10
+bridge_gaps_s = 2
+
+[[sensors]]
+name = "tas"
+source = "airspeed.true_airspeed_m_s"
+scale = 1.943844
+offset = -0.5
+resample = "hold"
+max_gap_s = 0.25
+
+[[sensors]]
+name = "b"
+
+[[signals]]
+name = "zlaser"
+source = "distance_sensor:1.current_distance"
+"#;
+
+    #[test]
+    fn source_keys_and_their_defaults() {
+        let c = parse(MINIMAL).unwrap();
+        let s = c.sensors[0].source();
+        assert_eq!(s, Source::default());
+        assert_eq!(
+            (s.scale, s.offset, s.max_gap_s),
+            (1.0, 0.0, DEFAULT_MAX_GAP_S)
+        );
+        assert_eq!(s.resample, Resample::Linear);
+        assert_eq!((c.data.min_duration_s, c.data.bridge_gaps_s), (0.0, 0.0));
+        let c = parse(SOURCES).unwrap();
+        let s = c.sensors[0].source();
+        assert_eq!(s.source.as_deref(), Some("airspeed.true_airspeed_m_s"));
+        assert_eq!(s.resample, Resample::Hold);
+        assert_eq!(s.convert(10.0), 10.0 * 1.943844 - 0.5);
+        assert_eq!((c.data.min_duration_s, c.data.bridge_gaps_s), (10.0, 2.0));
+        assert_eq!(c.signals[0].name, "zlaser");
+        let names: Vec<&str> = c.named_sources().iter().map(|n| n.1).collect();
+        assert_eq!(names, ["tas", "b", "zlaser"]);
+        assert_eq!(c, parse(&to_toml(&c).unwrap()).unwrap());
+        // Defaults are not written out: old configurations serialise as before.
+        let text = to_toml(&parse(MINIMAL).unwrap()).unwrap();
+        assert!(
+            !text.contains("scale") && !text.contains("min_duration_s"),
+            "{text}"
+        );
+    }
+
+    #[test]
+    fn bad_source_keys_are_named() {
+        let msg = error_of(&SOURCES.replace("scale = 1.943844", "scale = 0"));
+        assert!(msg.contains("sensors `tas`: scale must be"), "{msg}");
+        let msg = error_of(&SOURCES.replace("max_gap_s = 0.25", "max_gap_s = -1"));
+        assert!(msg.contains("sensors `tas`: max_gap_s must be"), "{msg}");
+        let msg = error_of(&SOURCES.replace("\"hold\"", "\"cubic\""));
+        assert!(msg.contains("cubic") && msg.contains("linear"), "{msg}");
+        let msg = error_of(&SOURCES.replace("min_duration_s = 10", "min_duration_s = -1"));
+        assert!(msg.contains("data.min_duration_s"), "{msg}");
+        let msg = error_of(&SOURCES.replace("bridge_gaps_s = 2", "bridge_gaps_s = inf"));
+        assert!(msg.contains("data.bridge_gaps_s"), "{msg}");
+        let msg = error_of(&SOURCES.replace("name = \"zlaser\"", "name = \"b\""));
+        assert!(msg.contains("signals: column `b` is listed twice"), "{msg}");
+        let msg = error_of(&SOURCES.replace("source = \"distance", "sourc = \"distance"));
+        assert!(msg.contains("sourc"), "{msg}");
+        let msg = error_of(&SOURCES.replace("airspeed.true_airspeed_m_s", " "));
+        assert!(msg.contains("source is empty"), "{msg}");
+    }
+
     #[test]
     fn round_trips_through_toml() {
         let c = parse(MINIMAL).unwrap();

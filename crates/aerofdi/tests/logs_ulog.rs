@@ -367,8 +367,13 @@ fn truncated_and_corrupted_logs_error_cleanly() {
             assert!(e.to_string().contains("broken.ulg"), "{e}");
         }
         let mut flipped = bytes.clone();
-        for _ in 0..4 {
-            let k = pick(flipped.len());
+        for j in 0..4 {
+            // Half of the flips in the definitions section, where they change the formats.
+            let k = if j % 2 == 0 {
+                pick(30_000)
+            } else {
+                pick(flipped.len())
+            };
             flipped[k] ^= 1 << (k % 8);
         }
         match read(&flipped) {

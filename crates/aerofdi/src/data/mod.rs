@@ -31,6 +31,9 @@ use crate::error::{Error, Result};
 /// How many bad cells an error message lists before it only counts.
 const LISTED: usize = 5;
 
+/// Largest resampling grid of a log (a guard against corrupt timestamps): 100 h at 1 kHz.
+const MAX_GRID_ROWS: usize = 360_000_000;
+
 /// One flight's signals on its own time grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Flight {
@@ -346,6 +349,17 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
         return Err(Error::Data {
             path: path.to_path_buf(),
             message: "none of the configured signals has a sample".into(),
+        });
+    }
+    let rows = (end - start) / dt;
+    if rows > MAX_GRID_ROWS as f64 {
+        return Err(Error::Data {
+            path: path.to_path_buf(),
+            message: format!(
+                "the configured signals span {start} s to {end} s: {rows:.0} rows at \
+                 data.sample_time = {dt} s is more than {MAX_GRID_ROWS}; a timestamp is probably \
+                 corrupt (see the time ranges in `aerofdi inspect`)"
+            ),
         });
     }
     // Log times are whole microseconds: so are the grid times (exact, and printed short).

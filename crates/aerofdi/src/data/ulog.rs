@@ -289,13 +289,18 @@ impl ULog {
             }
             SimpleCallbackResult::KeepReading
         };
-        let completeness =
-            read_file_with_simple_callback(text_path, &mut callback).map_err(|e| {
-                err(format!(
-                    "not a readable ULog file: {}",
-                    short(&e.to_string())
-                ))
-            })?;
+        // A guard for the third-party parser on untrusted bytes: should it ever panic on a
+        // corrupt file, that becomes this file's error instead of ending the program.
+        let parsed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            read_file_with_simple_callback(text_path, &mut callback)
+        }))
+        .map_err(|_| err("the ULog parser failed on this file (corrupt data)".into()))?;
+        let completeness = parsed.map_err(|e| {
+            err(format!(
+                "not a readable ULog file: {}",
+                short(&e.to_string())
+            ))
+        })?;
         if let Some(p) = problem {
             return Err(err(p));
         }
