@@ -301,7 +301,7 @@ source = "SIG.U"
         f.summary()
             .contains("600 rows, 549 used, 51 with a missing")
     );
-    let model = aerofdi::fit(&config, &[f.clone()], &[]).unwrap();
+    let model = aerofdi::fit(&config, std::slice::from_ref(&f), &[]).unwrap();
     assert_eq!(model.training_files[0].used_rows, 549);
     assert!(
         model

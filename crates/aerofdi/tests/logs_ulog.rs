@@ -17,7 +17,18 @@ fn ulog_dir() -> Option<PathBuf> {
 /// `ULog(path)` on each file and printed, per (topic, multi_id), `len(data['timestamp'])`, the
 /// first and last `timestamp` and `data[field][0]`. Columns: file, topic, multi-id, messages,
 /// first timestamp (µs), last timestamp (µs), field, first value.
-const PYULOG: &[(&str, &str, u8, usize, u64, u64, &str, f64)] = &[
+type Expected = (
+    &'static str,
+    &'static str,
+    u8,
+    usize,
+    u64,
+    u64,
+    &'static str,
+    f64,
+);
+
+const PYULOG: &[Expected] = &[
     (
         "sample_log_small.ulg",
         "airspeed",
