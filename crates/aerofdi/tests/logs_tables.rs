@@ -29,39 +29,49 @@ fn same_data(a: &Flight, b: &Flight) {
     assert_eq!(bits(&a.u), bits(&b.u));
 }
 
-#[cfg(feature = "parquet")]
+/// The Citation flights converted to CSV and (with the `parquet` feature) Parquet read back to
+/// the same rows, bit for bit, and fit to the same model as the original CSV files.
 #[test]
-fn parquet_and_csv_of_the_citation_flights_give_identical_models() {
+fn converted_citation_flights_give_identical_models() {
     let Some((a, b)) = common::citation() else {
         return;
     };
     let config = common::citation_config();
     let dir = tempfile::tempdir().unwrap();
-    let convert = |csv: &Path, ext: &str| -> PathBuf {
-        let out = dir
-            .path()
-            .join(csv.file_stem().unwrap())
-            .with_extension(ext);
-        write_signals(
-            &read_signals(csv, &config).unwrap(),
-            &config.data.time_column,
-            &out,
-        )
-        .unwrap();
-        out
+    let formats: &[&str] = if cfg!(feature = "parquet") {
+        &["csv", "parquet"]
+    } else {
+        &["csv"]
     };
-    let (pa, pb) = (convert(&a, "parquet"), convert(&b, "parquet"));
-    let (ca, cb) = (convert(&a, "csv"), convert(&b, "csv"));
     let read = |p: &Path| read_flight(p, &config).unwrap();
     let (fa, fb) = (read(&a), read(&b));
-    for (orig, parquet, csv) in [(&fa, read(&pa), read(&ca)), (&fb, read(&pb), read(&cb))] {
-        same_data(orig, &parquet);
-        same_data(orig, &csv);
+    let original = aerofdi::fit(
+        &config,
+        std::slice::from_ref(&fa),
+        std::slice::from_ref(&fb),
+    )
+    .unwrap();
+    assert_eq!(original.training_files[0].used_rows, 42_400);
+    for ext in formats {
+        let convert = |csv: &Path| -> PathBuf {
+            let out = dir
+                .path()
+                .join(csv.file_stem().unwrap())
+                .with_extension(ext);
+            let signals = read_signals(csv, &config).unwrap();
+            write_signals(&signals, &config.data.time_column, &out).unwrap();
+            out
+        };
+        let (ca, cb) = (read(&convert(&a)), read(&convert(&b)));
+        same_data(&fa, &ca);
+        same_data(&fb, &cb);
+        let model = aerofdi::fit(&config, &[ca], &[cb]).unwrap();
+        assert_eq!(
+            without_paths(model),
+            without_paths(original.clone()),
+            "{ext}"
+        );
     }
-    let m_csv = aerofdi::fit(&config, &[fa], &[fb]).unwrap();
-    let m_pq = aerofdi::fit(&config, &[read(&pa)], &[read(&pb)]).unwrap();
-    assert_eq!(m_csv.training_files[0].used_rows, 42_400);
-    assert_eq!(without_paths(m_csv), without_paths(m_pq));
 }
 
 const TABLE_CONFIG: &str = r#"
