@@ -326,3 +326,20 @@ source = "SIG.U"
     again.training_files[0].rows = 600;
     assert_eq!(model, again);
 }
+
+#[test]
+fn inspect_lists_messages_fields_and_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write(dir.path(), "i.bin", &log());
+    let text = aerofdi::data::inspect::inspect(&path).unwrap();
+    assert!(text.contains("3 message types, 0 bytes skipped"), "{text}");
+    assert!(text.contains("IMU (type 129): 16 messages"), "{text}");
+    assert!(
+        text.contains("ARSP (type 130): 2 messages, 3.3 Hz"),
+        "{text}"
+    );
+    assert!(
+        text.contains("Temp                 c  first 25.12"),
+        "{text}"
+    );
+}

@@ -160,3 +160,45 @@ fn an_unknown_extension_is_an_error() {
         "{msg}"
     );
 }
+
+/// Flight phases through a whole read: short rule-false runs bridged, short runs dropped, a row
+/// whose rule column is missing never used even inside a bridged run.
+#[test]
+fn flight_phases_choose_the_used_rows() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("p.csv");
+    // speed by row: ..#######..####_##... (`_` = empty cell, rule false).
+    let pattern = "..#######..####_##...";
+    let mut text = String::from("t,a,b_raw,c,speed\n");
+    for (k, ch) in pattern.chars().enumerate() {
+        let speed = match ch {
+            '#' => "20",
+            '.' => "5",
+            _ => "",
+        };
+        text.push_str(&format!("{},{k},{},1,{speed}\n", k as f64 / 10.0, k * k));
+    }
+    std::fs::write(&path, text).unwrap();
+    let with = |extra: &str| {
+        let c = TABLE_CONFIG.replace("use_when", &format!("{extra}\nuse_when"));
+        Config::parse(&c, Path::new("p.toml")).unwrap()
+    };
+    let used = |config: &Config| -> String {
+        let f = read_flight(&path, config).unwrap();
+        f.used.iter().map(|&u| if u { '#' } else { '.' }).collect()
+    };
+    assert_eq!(used(&with("")), "..#######..####.##...");
+    // Gaps of 0.2 s and 0.1 s are bridged; the row with no speed stays unused.
+    assert_eq!(used(&with("bridge_gaps_s = 0.25")), "..#############.##...");
+    // Without bridging, runs shorter than 0.5 s (0.4 s, 0.2 s) are dropped.
+    assert_eq!(used(&with("min_duration_s = 0.5")), "..#######............");
+    // Bridged, the phase lasts 1.6 s: kept at 1.6 s, dropped at 1.7 s.
+    assert_eq!(
+        used(&with("bridge_gaps_s = 0.25\nmin_duration_s = 1.6")),
+        "..#############.##..."
+    );
+    let msg = read_flight(&path, &with("bridge_gaps_s = 0.25\nmin_duration_s = 1.7"))
+        .unwrap_err()
+        .to_string();
+    assert!(msg.contains("no row satisfies the sample rule"), "{msg}");
+}

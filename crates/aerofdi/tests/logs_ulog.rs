@@ -402,3 +402,25 @@ fn truncated_and_corrupted_logs_error_cleanly() {
         }
     }
 }
+
+#[test]
+fn inspect_lists_topics_fields_types_and_counts() {
+    let Some(dir) = ulog_dir() else { return };
+    let text = aerofdi::data::inspect::inspect(&dir.join("sample_log_small.ulg")).unwrap();
+    assert!(text.contains("70 topics"), "{text}");
+    assert!(text.contains("dropouts: 1 (30 ms in total)"), "{text}");
+    assert!(text.contains("parameters: 980 initial"), "{text}");
+    assert!(text.contains("ver_hw: CUBEPILOT_CUBEORANGE"), "{text}");
+    assert!(
+        text.contains("battery_status:1  (multi-id 1): 21 messages"),
+        "{text}"
+    );
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("true_airspeed_m_s "))
+        .unwrap();
+    assert!(
+        line.contains("float") && line.contains("first -2.4071693420410156"),
+        "{line}"
+    );
+}

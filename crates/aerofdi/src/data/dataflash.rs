@@ -1,12 +1,16 @@
 //! ArduPilot DataFlash logs (`.bin`): self-describing through `FMT` messages.
 //!
-//! No maintained Rust crate reads them (searched crates.io for DataFlash/ArduPilot binlog
-//! readers), so this is a reader of the documented format, as ArduPilot's `LogStructure.h` and
-//! pymavlink's `DFReader` define it: every message is `0xA3 0x95 type payload`; `FMT` (type 128,
-//! 89 bytes) defines a type's name, total length, field types and labels. Field types: `b B h H i
-//! I f d q Q` (integers, floats), `n N Z` (text of 4, 16, 64 chars), `M` (mode, u8), `a` (16-bit
-//! array of 32), and the scaled `c C` (16-bit × 0.01), `e E` (32-bit × 0.01), `L` (32-bit × 1e-7,
-//! latitude/longitude) — scaled as pymavlink does.
+//! This is a reader of the documented format rather than the `ardupilot-binlog` crate (0.2.0,
+//! evaluated): that crate recovers *silently* from a malformed FMT (the type's messages are then
+//! skipped without a word), from a cut-off last message and from garbage, and does not count what
+//! it skipped; aerofdi must name a bad FMT and report skipped bytes.
+//!
+//! The format, as ArduPilot's `LogStructure.h` and pymavlink's `DFReader` define it: every message
+//! is `0xA3 0x95 type payload`; `FMT` (type 128, 89 bytes) defines a type's name, total length,
+//! field types and labels. Field types: `b B h H i I f d q Q` (integers, floats), `n N Z` (text of
+//! 4, 16, 64 chars), `M` (mode, u8), `a` (16-bit array of 32), and the scaled `c C` (16-bit ×
+//! 0.01), `e E` (32-bit × 0.01), `L` (32-bit × 1e-7, latitude/longitude), scaled as pymavlink
+//! does.
 //!
 //! A source is `MSG.Field` or `MSG[instance].Field`, where the instance selects the messages whose
 //! instance field (`I`, `Instance` or `C`, the first that exists) has that value. Time is the
