@@ -264,7 +264,7 @@ impl Plan {
 }
 
 /// A table's rows: time and one raw column per [`Plan::wanted`], and how to name row `k`.
-pub struct Table {
+pub(crate) struct Table {
     pub time: Vec<f64>,
     pub columns: Vec<Vec<f64>>,
     /// Name of the time column as found, for messages.
