@@ -202,3 +202,40 @@ fn flight_phases_choose_the_used_rows() {
         .to_string();
     assert!(msg.contains("no row satisfies the sample rule"), "{msg}");
 }
+
+/// Random bit flips and truncations of a Parquet file never panic.
+#[cfg(feature = "parquet")]
+#[test]
+fn damaged_parquet_files_never_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("good.parquet");
+    let names = ["a", "b_raw", "c", "speed"].map(String::from);
+    let time: Vec<f64> = (0..200).map(|k| k as f64 / 10.0).collect();
+    let columns: Vec<Vec<f64>> = (0..4)
+        .map(|j| time.iter().map(|t| t * (j + 1) as f64 + 11.0).collect())
+        .collect();
+    aerofdi::data::parquet::write(&path, "t", &time, &names, &columns).unwrap();
+    let good = std::fs::read(&path).unwrap();
+    assert_eq!(
+        read_flight(&path, &table_config()).unwrap().used_rows(),
+        200
+    );
+    let bad = dir.path().join("bad.parquet");
+    let mut noise = common::Noise::new(5);
+    let mut pick = |n: usize| ((noise.next() + 0.5) * n as f64) as usize % n.max(1);
+    for _ in 0..300 {
+        let mut b = good.clone();
+        for _ in 0..1 + pick(3) {
+            let k = pick(b.len());
+            b[k] ^= 1 << pick(8);
+        }
+        if pick(4) == 0 {
+            b.truncate(pick(b.len()));
+        }
+        std::fs::write(&bad, &b).unwrap();
+        if let Err(e) = read_flight(&bad, &table_config()) {
+            assert!(e.to_string().contains("bad.parquet"), "{e}");
+        }
+        let _ = aerofdi::data::inspect::inspect(&bad);
+    }
+}

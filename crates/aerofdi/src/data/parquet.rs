@@ -32,6 +32,18 @@ fn pq_error(path: &Path, e: parquet::errors::ParquetError) -> Error {
 
 /// The time column and the raw columns of `plan`, by column name.
 pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
+    // A guard for the third-party decoder on untrusted bytes: a panic on a corrupt file becomes
+    // this file's error instead of ending the program.
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_columns(path, plan)))
+        .unwrap_or_else(|_| {
+            Err(Error::Data {
+                path: path.to_path_buf(),
+                message: "the Parquet reader failed on this file (corrupt data)".into(),
+            })
+        })
+}
+
+fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
     let err = |message: String| Error::Data {
         path: path.to_path_buf(),
         message,
@@ -67,7 +79,9 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
         }
     }
     let read_column = |c: usize| -> Result<Vec<f64>> {
-        let mut out = Vec::with_capacity(meta.file_metadata().num_rows().max(0) as usize);
+        // The row count comes from the file: a hint only (bounded, a corrupt footer may lie).
+        let hint = meta.file_metadata().num_rows().clamp(0, 1 << 24) as usize;
+        let mut out = Vec::with_capacity(hint);
         for g in 0..reader.num_row_groups() {
             let group = reader.get_row_group(g).map_err(|e| pq_error(path, e))?;
             let column = group.get_column_reader(c).map_err(|e| pq_error(path, e))?;
