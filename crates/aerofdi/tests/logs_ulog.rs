@@ -424,3 +424,26 @@ fn inspect_lists_topics_fields_types_and_counts() {
         "{line}"
     );
 }
+
+/// `examples/px4-sample.toml` (the README's ULog example) reads the small log.
+#[test]
+fn the_px4_example_configuration_reads_the_sample_log() {
+    let Some(dir) = ulog_dir() else { return };
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/px4-sample.toml");
+    let config = Config::read(&path).unwrap();
+    let f = read_flight(&dir.join("sample_log_small.ulg"), &config).unwrap();
+    assert_eq!((f.rows(), f.n_x, f.n_u), (66, 3, 2));
+    assert_eq!(f.missing_rows(), 1);
+    // The rule holds from row 4 (batt_v's first sample) to 63 (its last) where tas > -3; tas dips
+    // below -3 m/s at rows 5, 17–26, 40–41 and 56–58. Bridging (< 0.5 s) joins 4–16 and 27–63;
+    // 4–16 lasts 1.3 s < min_duration_s = 2 and is dropped.
+    assert_eq!(
+        f.used_indices().collect::<Vec<_>>(),
+        (27..=63).collect::<Vec<_>>()
+    );
+    let signals = aerofdi::data::read_signals(&dir.join("sample_log_small.ulg"), &config).unwrap();
+    assert_eq!(
+        signals.names,
+        ["tas", "az", "q0", "roll_cmd", "throttle", "batt_v"]
+    );
+}

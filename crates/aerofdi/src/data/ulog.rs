@@ -49,7 +49,8 @@ pub struct ULog {
     /// Logged strings (`L`) and tagged logged strings (`C`).
     pub logged: usize,
     pub tagged: usize,
-    /// Dropouts: time of the last data message before it (µs) and duration (ms).
+    /// Dropouts: timestamp of the data message just before it (µs) and duration (ms). (pyulog
+    /// gives the largest timestamp seen so far instead, which need not be near the dropout.)
     pub dropouts: Vec<(u64, u16)>,
     /// Whether the data section ended cleanly, was cut off or hit a malformed record.
     pub completeness: Completeness,
