@@ -235,9 +235,26 @@ fn dropouts_appended_data_and_tagged_logging() {
     let log = ULog::read(&dir.join("sample_log_small.ulg")).unwrap();
     assert_eq!(log.dropouts.len(), 1);
     assert_eq!(log.dropouts[0].1, 30);
-    // Appended data: the last sensor_combined message (pyulog: 21880422 µs) lies in an appended
-    // section past the first appended offset (434369).
-    let log = ULog::read(&dir.join("sample_appended_multiple.ulg")).unwrap();
+    // Appended data (pyulog: appended offsets 434369, 451825, 469281) holds the crash dump,
+    // multi-part info `hardfault_plain` (pyulog: 3 parts); the file cut at the first offset has
+    // none of it and the same data messages.
+    let path = dir.join("sample_appended_multiple.ulg");
+    let log = ULog::read(&path).unwrap();
+    let total = |l: &ULog| l.topics.iter().map(|t| t.len()).sum::<usize>();
+    let bytes = std::fs::read(&path).unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let primary = tmp.path().join("primary.ulg");
+    std::fs::write(&primary, &bytes[..434369]).unwrap();
+    let cut = ULog::read(&primary).unwrap();
+    assert!(cut.completeness.is_incomplete());
+    assert_eq!(total(&cut), total(&log));
+    let parts = |l: &ULog| {
+        l.multi_info
+            .iter()
+            .find(|(k, _)| k == "hardfault_plain")
+            .map_or(0, |(_, n)| *n)
+    };
+    assert_eq!((parts(&log), parts(&cut)), (3, 0));
     let s = log.topic("sensor_combined", 0).unwrap();
     assert_eq!(*s.timestamps.last().unwrap(), 21880422);
     // Tagged logging and default parameters.
