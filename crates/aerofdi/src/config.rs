@@ -1,5 +1,6 @@
-//! The aircraft configuration file (TOML): which columns are sensors and inputs, which samples are
-//! used, and the settings of identification, the Bayesian bank and the detector.
+//! The aircraft configuration file (TOML): which signals are sensors and inputs and where each comes
+//! from (source, unit conversion, resampling), which samples are used (sample rule, flight phases),
+//! and the settings of identification, the Bayesian bank and the detector.
 //!
 //! Every key and its default is documented in the README ("Configuration file").
 
