@@ -26,6 +26,10 @@ enum Command {
     Inject(cmd::inject::Args),
     /// Fault-injection campaigns on evaluation flights and their report (paper §8–9).
     Evaluate(cmd::evaluate::Args),
+    /// List what a flight file contains (topics/messages/columns, fields, counts, first values).
+    Inspect(cmd::inspect::Args),
+    /// Write a flight's configured signals, resampled, as CSV or Parquet.
+    Convert(cmd::convert::Args),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -52,5 +56,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Monitor(args) => cmd::monitor::run(args),
         Command::Inject(args) => cmd::inject::run(args),
         Command::Evaluate(args) => cmd::evaluate::run(args),
+        Command::Inspect(args) => cmd::inspect::run(args),
+        Command::Convert(args) => cmd::convert::run(args),
     }
 }

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{BayesConfig, SampleRule, StepwiseConfig};
+use crate::config::{BayesConfig, Config, SampleRule, StepwiseConfig};
 use crate::error::{Error, Result};
 
 /// Value of the `format` key.
@@ -55,6 +55,9 @@ pub struct Model {
     pub calibration: Calibration,
     pub training_files: Vec<FileRecord>,
     pub validation_files: Vec<FileRecord>,
+    /// The configuration of the fit, verbatim: flights are read again with it (signal sources,
+    /// conversions, resampling, sample rule, flight phases).
+    pub config: Config,
 }
 
 /// A sensor or input: name, unit and the z-scoring statistics of the training data.
@@ -267,6 +270,23 @@ impl Model {
         }
         if !(self.sample_time.is_finite() && self.sample_time > 0.0) {
             return Err("`sample_time` must be a positive number of seconds".into());
+        }
+        self.config
+            .validate()
+            .map_err(|e| format!("`config`: {e}"))?;
+        let d = &self.config.data;
+        let names = |signals: &[Signal]| signals.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
+        if d.time_column != self.time_column
+            || d.sample_time != self.sample_time
+            || d.use_when != self.sample_rule
+            || self.config.sensor_names() != names(&self.sensors)
+            || self.config.input_names() != names(&self.inputs)
+        {
+            return Err(
+                "`config` disagrees with `time_column`, `sample_time`, `sample_rule`, `sensors` \
+                 or `inputs`"
+                    .into(),
+            );
         }
         Ok(())
     }

@@ -1,8 +1,10 @@
 //! One module per subcommand.
 
+pub mod convert;
 pub mod demo;
 pub mod evaluate;
 pub mod fit;
 pub mod inject;
+pub mod inspect;
 pub mod monitor;
 pub mod simulate;

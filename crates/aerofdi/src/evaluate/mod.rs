@@ -26,7 +26,6 @@ use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
 use self::fast::Projector;
 use self::offline::OfflinePoint;
 use self::online::{FlightResiduals, OnlinePoint, Runner, Trace};
-use crate::config::{Config, DataConfig, DetectionConfig, InputConfig, SensorConfig};
 use crate::data::Flight;
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -141,47 +140,10 @@ pub struct Evaluation {
     pub timings: Option<Timings>,
 }
 
-/// A configuration that reads flights with the columns, time, sample time and sample rule the
-/// model records (the settings of identification, the bank and the detector come from the model).
-pub fn flight_config(model: &Model) -> Config {
-    Config {
-        name: model.name.clone(),
-        data: DataConfig {
-            time_column: model.time_column.clone(),
-            sample_time: model.sample_time,
-            use_when: model.sample_rule.clone(),
-        },
-        sensors: model
-            .sensors
-            .iter()
-            .map(|s| SensorConfig {
-                name: s.name.clone(),
-                unit: s.unit.clone(),
-                max_fault: s.max_fault,
-            })
-            .collect(),
-        inputs: model
-            .inputs
-            .iter()
-            .map(|s| InputConfig {
-                name: s.name.clone(),
-                unit: s.unit.clone(),
-            })
-            .collect(),
-        stepwise: model.stepwise.clone(),
-        bayes: model.bayes.clone(),
-        detection: DetectionConfig {
-            false_alarm_rate: model.detection.false_alarm_rate,
-            persistence_m: model.detection.persistence_m,
-            persistence_n: model.detection.persistence_n,
-            release_s: model.detection.release_s,
-        },
-    }
-}
-
-/// Reads evaluation flights with [`flight_config`].
+/// Reads evaluation flights with the configuration the model was fitted with (sources,
+/// conversions, resampling, sample rule and flight phases).
 pub fn read_flights(model: &Model, paths: &[PathBuf]) -> Result<Vec<Flight>> {
-    crate::data::read_flights(paths, &flight_config(model))
+    crate::data::read_flights(paths, &model.config)
 }
 
 /// `W = I − W_x`, row-major.

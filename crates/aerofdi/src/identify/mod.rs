@@ -187,6 +187,7 @@ pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Mod
         },
         training_files: files(train),
         validation_files: files(validate),
+        config: config.clone(),
     };
     calibrate::calibrate(&mut model, train)?;
     model.check().map_err(Error::Identify)?;
