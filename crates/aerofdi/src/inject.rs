@@ -11,6 +11,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
+use crate::data::Header;
 use crate::error::{Error, Result};
 
 /// The fault's shape in time, from the onset T on.
@@ -115,12 +116,8 @@ pub fn inject_csv(
         .has_headers(true)
         .from_reader(input);
     let header = reader.headers().map_err(|e| err(e.to_string()))?.clone();
-    let column = |wanted: &str, role: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == wanted)
-            .ok_or_else(|| err(format!("column `{wanted}` ({role}) not found")))
-    };
+    let columns = Header::new(&header);
+    let column = |wanted: &str, role: &str| columns.find(wanted, role).map_err(err);
     let time_col = column(time_column, "time column")?;
     let sensor_col = column(&fault.sensor, "faulty sensor")?;
     let mut writer = ::csv::Writer::from_writer(output);
@@ -148,17 +145,10 @@ pub fn inject_csv(
         .map_err(|e| err(e.to_string()))?
     {
         let line = record.position().map_or(0, |p| p.line());
+        // Empty cells (and NaN) are missing values: they are copied as they are.
         let number = |col: usize| -> Result<Option<f64>> {
-            let text = record.get(col).unwrap_or("").trim();
-            if text.is_empty() {
-                return Ok(None);
-            }
-            text.parse::<f64>().map(Some).map_err(|_| {
-                err(format!(
-                    "line {line}, column `{}`: `{text}` is not a number",
-                    &header[col]
-                ))
-            })
+            let v = columns.number(&record, col).map_err(err)?;
+            Ok((!v.is_nan()).then_some(v))
         };
         let t =
             number(time_col)?.ok_or_else(|| err(format!("line {line}: the time cell is empty")))?;

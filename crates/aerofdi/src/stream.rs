@@ -15,6 +15,7 @@ use std::path::Path;
 use aerofdi_core::{Activation, Method};
 use serde_json::json;
 
+use crate::data::Header;
 use crate::error::{Error, Result};
 use crate::model::Model;
 use crate::online::{ModelBuffers, core_error};
@@ -85,13 +86,8 @@ pub fn monitor_csv(
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(input);
-    let header = reader.headers().map_err(|e| err(e.to_string()))?.clone();
-    let column = |wanted: &str, role: &str| {
-        header
-            .iter()
-            .position(|h| h.trim() == wanted)
-            .ok_or_else(|| err(format!("column `{wanted}` ({role}) not found")))
-    };
+    let header = Header::new(reader.headers().map_err(|e| err(e.to_string()))?);
+    let column = |wanted: &str, role: &str| header.find(wanted, role).map_err(err);
     let time_col = column(&model.time_column, "time column")?;
     let sensor_cols: Vec<usize> = model
         .sensors
@@ -128,19 +124,7 @@ pub fn monitor_csv(
         .read_record(&mut record)
         .map_err(|e| err(e.to_string()))?
     {
-        let line = record.position().map_or(0, |p| p.line());
-        let cell = |col: usize| -> Result<f64> {
-            let text = record.get(col).unwrap_or("").trim();
-            if text.is_empty() {
-                return Ok(f64::NAN);
-            }
-            text.parse::<f64>().map_err(|_| {
-                err(format!(
-                    "line {line}, column `{}`: `{text}` is not a number",
-                    &header[col]
-                ))
-            })
-        };
+        let cell = |col: usize| header.number(&record, col).map_err(err);
         summary.rows += 1;
         let time = cell(time_col)?;
         let used = match &model.sample_rule {

@@ -35,9 +35,13 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .write(&args.out)
         .with_context(|| format!("writing the model to {}", args.out.display()))?;
     let figures = aerofdi::report::figures::write_fit_figures(&model, &args.out)?;
+    println!();
+    for f in train.iter().chain(&validate) {
+        println!("{}", f.summary());
+    }
     let used = |f: &[aerofdi::Flight]| f.iter().map(|f| f.used_rows()).sum::<usize>();
     println!(
-        "\nloaded {} training and {} validation samples in {load_s:.3} s; fit in {fit_s:.3} s",
+        "loaded {} training and {} validation samples in {load_s:.3} s; fit in {fit_s:.3} s",
         used(&train),
         used(&validate)
     );

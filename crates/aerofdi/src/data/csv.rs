@@ -27,25 +27,8 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
         .has_headers(true)
         .from_path(path)
         .map_err(|e| csv_error(path, e))?;
-    let header: Vec<String> = reader
-        .headers()
-        .map_err(|e| csv_error(path, e))?
-        .iter()
-        .map(|h| h.trim().to_string())
-        .collect();
-    let find = |name: &str, role: &str| -> Result<usize> {
-        let mut hits = header.iter().enumerate().filter(|(_, h)| *h == name);
-        match (hits.next(), hits.next()) {
-            (Some((k, _)), None) => Ok(k),
-            (Some(_), Some(_)) => Err(err(format!(
-                "column `{name}` ({role}) appears more than once in the header"
-            ))),
-            (None, _) => Err(err(format!(
-                "column `{name}` ({role}) not found; the header has: {}",
-                header.join(", ")
-            ))),
-        }
-    };
+    let header = Header::new(reader.headers().map_err(|e| csv_error(path, e))?);
+    let find = |name: &str, role: &str| header.find(name, role).map_err(err);
 
     let time_col = find(&plan.time_column, "time column")?;
     let cols: Vec<usize> = plan
@@ -65,18 +48,7 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
             Err(e) => return Err(csv_error(path, e)),
         }
         let line = record.position().map_or(0, |p| p.line());
-        let cell = |col: usize| -> Result<f64> {
-            let text = record.get(col).unwrap_or("").trim();
-            if text.is_empty() {
-                return Ok(f64::NAN);
-            }
-            text.parse::<f64>().map_err(|_| {
-                err(format!(
-                    "line {line}, column `{}`: `{text}` is not a number",
-                    header[col]
-                ))
-            })
-        };
+        let cell = |col: usize| header.number(&record, col).map_err(err);
         time.push(cell(time_col)?);
         for (column, &c) in columns.iter_mut().zip(&cols) {
             column.push(cell(c)?);
@@ -89,9 +61,57 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
     Ok(Table {
         time,
         columns,
-        time_name: header[time_col].clone(),
+        time_name: header.names[time_col].clone(),
         row_label: Box::new(move |k| format!("line {}", lines[k])),
     })
+}
+
+/// A CSV header row: finds columns by name and reads cells as numbers, with errors that name
+/// the line and the column. Shared by the flight reader, the streaming monitor and injection.
+pub(crate) struct Header {
+    names: Vec<String>,
+}
+
+impl Header {
+    pub(crate) fn new(record: &::csv::StringRecord) -> Header {
+        Header {
+            names: record.iter().map(|h| h.trim().to_string()).collect(),
+        }
+    }
+
+    /// The index of column `name`; `role` says what it is for, in the error.
+    pub(crate) fn find(&self, name: &str, role: &str) -> std::result::Result<usize, String> {
+        let mut hits = self.names.iter().enumerate().filter(|(_, h)| *h == name);
+        match (hits.next(), hits.next()) {
+            (Some((k, _)), None) => Ok(k),
+            (Some(_), Some(_)) => Err(format!(
+                "column `{name}` ({role}) appears more than once in the header"
+            )),
+            (None, _) => Err(format!(
+                "column `{name}` ({role}) not found; the header has: {}",
+                self.names.join(", ")
+            )),
+        }
+    }
+
+    /// The number in column `col` of `record`; an empty cell is a missing value (NaN).
+    pub(crate) fn number(
+        &self,
+        record: &::csv::StringRecord,
+        col: usize,
+    ) -> std::result::Result<f64, String> {
+        let text = record.get(col).unwrap_or("").trim();
+        if text.is_empty() {
+            return Ok(f64::NAN);
+        }
+        text.parse::<f64>().map_err(|_| {
+            let line = record.position().map_or(0, |p| p.line());
+            format!(
+                "line {line}, column `{}`: `{text}` is not a number",
+                self.names.get(col).map_or("?", String::as_str)
+            )
+        })
+    }
 }
 
 fn csv_error(path: &Path, e: ::csv::Error) -> Error {

@@ -23,6 +23,7 @@ pub mod write;
 
 use std::path::{Path, PathBuf};
 
+pub(crate) use self::csv::Header;
 pub use self::csv::read_csv;
 
 use crate::config::{Config, Source};
