@@ -291,6 +291,16 @@ impl Model {
         Ok(())
     }
 
+    /// W = I − W_x (eq 6), row-major.
+    pub fn w(&self) -> Vec<f64> {
+        let n = self.n_x();
+        let mut w = Model::flat(&self.wx);
+        for (k, v) in w.iter_mut().enumerate() {
+            *v = if k / n == k % n { 1.0 - *v } else { -*v };
+        }
+        w
+    }
+
     /// Row-major copy of a matrix key, for the core's borrowed views.
     pub fn flat(rows: &[Vec<f64>]) -> Vec<f64> {
         rows.iter().flatten().copied().collect()

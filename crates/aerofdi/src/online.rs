@@ -33,10 +33,6 @@ impl ModelBuffers {
     /// Copies what the core needs out of `model` (W = I − W_x is formed here).
     pub fn new(model: &Model) -> ModelBuffers {
         let n = model.n_x();
-        let mut w = Model::flat(&model.wx);
-        for (k, v) in w.iter_mut().enumerate() {
-            *v = if k / n == k % n { 1.0 - *v } else { -*v };
-        }
         ModelBuffers {
             n,
             m: model.n_u(),
@@ -44,7 +40,7 @@ impl ModelBuffers {
             std_x: model.sensors.iter().map(|s| s.std).collect(),
             mean_u: model.inputs.iter().map(|s| s.mean).collect(),
             std_u: model.inputs.iter().map(|s| s.std).collect(),
-            w,
+            w: model.w(),
             wu: Model::flat(&model.wu),
             s_r: Model::flat(&model.residual_covariance),
             w_t: Model::flat(&model.transform),

@@ -91,7 +91,7 @@ fn direct(model: &Model, flights: &[Flight], method: Method, i: usize, amplitude
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.model_storage();
     let core = buffers.prepare(&mut storage).unwrap();
-    let w = evaluate::w_matrix(model);
+    let w = model.w();
     let a = amplitude / model.sensors[i].std;
     let (mut buf0, mut buf1) = (vec![0.0; Frame::len(n, m)], vec![0.0; Frame::len(n, m)]);
     let mut frame0 = Frame::new(n, m, &mut buf0).unwrap();

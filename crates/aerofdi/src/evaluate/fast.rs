@@ -90,7 +90,7 @@ impl Projector {
     /// From a model file: `W = I − W_x`, `S_r`, `W_t` and σ_x.
     pub fn new(model: &Model) -> Result<Projector> {
         let n = model.n_x();
-        let w = super::w_matrix(model);
+        let w = model.w();
         let std_x: Vec<f64> = model.sensors.iter().map(|s| s.std).collect();
         Projector::from_matrices(
             n,

@@ -146,16 +146,6 @@ pub fn read_flights(model: &Model, paths: &[PathBuf]) -> Result<Vec<Flight>> {
     crate::data::read_flights(paths, &model.config)
 }
 
-/// `W = I − W_x`, row-major.
-pub fn w_matrix(model: &Model) -> Vec<f64> {
-    let n = model.n_x();
-    let mut w = Model::flat(&model.wx);
-    for (k, v) in w.iter_mut().enumerate() {
-        *v = if k / n == k % n { 1.0 - *v } else { -*v };
-    }
-    w
-}
-
 /// The faulty sensors of `settings` with their `A_M` and amplitudes.
 pub fn faults(model: &Model, settings: &Settings) -> Result<Vec<Fault>> {
     let err = |m: String| Error::Evaluate(m);
@@ -321,7 +311,7 @@ pub fn evaluate(
     let offline = offline::campaign(&projector, &projections, &fault_list)?;
     let offline_s = started.elapsed().as_secs_f64();
 
-    let w = w_matrix(model);
+    let w = model.w();
     let runner = Runner::new(core, model, &w);
     let mut summaries: Vec<FlightSummary> = flights
         .iter()
