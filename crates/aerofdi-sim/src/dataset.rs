@@ -8,6 +8,7 @@ use crate::error::SimError;
 use crate::flight::{COLUMNS, Flight, INPUTS, SENSORS, simulate_flight};
 use crate::rng::{Stream, stream};
 use rand::RngExt;
+use rayon::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -148,21 +149,32 @@ pub fn write_dataset(dir: &Path, opts: &DatasetOptions) -> Result<DatasetSummary
         move |source| SimError::Io { path, source }
     };
     std::fs::create_dir_all(dir).map_err(io(dir))?;
-    let mut files = Vec::with_capacity(opts.flights);
+    // Flights are independent (each has its own random streams), so they are simulated in
+    // parallel; the files are the same whatever the number of threads.
     let mut numbers = [0usize; 2];
-    for (index, (role, duration)) in durations(opts).into_iter().enumerate() {
-        let flight = simulate_flight(opts.seed, index, duration)?;
-        let n = &mut numbers[role as usize];
-        *n += 1;
-        let path = dir.join(format!("{}_{:02}.csv", role.as_str(), n));
-        std::fs::write(&path, flight.to_csv()).map_err(io(&path))?;
-        files.push(DatasetFile {
-            path,
-            role,
-            samples: flight.len(),
-            duration_s: flight.duration_s(),
-        });
-    }
+    let jobs: Vec<(usize, Role, f64, PathBuf)> = durations(opts)
+        .into_iter()
+        .enumerate()
+        .map(|(index, (role, duration))| {
+            let n = &mut numbers[role as usize];
+            *n += 1;
+            let path = dir.join(format!("{}_{:02}.csv", role.as_str(), n));
+            (index, role, duration, path)
+        })
+        .collect();
+    let files = jobs
+        .into_par_iter()
+        .map(|(index, role, duration, path)| {
+            let flight = simulate_flight(opts.seed, index, duration)?;
+            std::fs::write(&path, flight.to_csv()).map_err(io(&path))?;
+            Ok(DatasetFile {
+                path,
+                role,
+                samples: flight.len(),
+                duration_s: flight.duration_s(),
+            })
+        })
+        .collect::<Result<Vec<_>, SimError>>()?;
     let config = dir.join("p92.toml");
     std::fs::write(&config, config_text(opts.seed)).map_err(io(&config))?;
     Ok(DatasetSummary { files, config })
