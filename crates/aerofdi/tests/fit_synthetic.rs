@@ -173,3 +173,10 @@ fn missing_keys_and_wrong_shapes_are_named() {
     let msg = read_error(&diagonal.to_json().unwrap());
     assert!(msg.contains("zero diagonal"), "{msg}");
 }
+
+#[test]
+fn the_same_flights_give_the_same_model_bytes() {
+    let first = model().to_json().unwrap();
+    let second = model().to_json().unwrap();
+    assert_eq!(first, second);
+}
