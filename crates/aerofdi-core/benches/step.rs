@@ -13,7 +13,7 @@ use std::hint::black_box;
 
 use aerofdi_core::{
     BeliefBank, Calibration, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, DetectorConfig, Frame,
-    Method, Model, Monitor, MonitorConfig, Scaling,
+    Method, Model, Monitor, MonitorConfig, Scaling, Statistic,
 };
 use common::{Rng, TestModel, random_model};
 use criterion::measurement::{Measurement, ValueFormatter};
@@ -185,23 +185,33 @@ fn bench(c: &mut Criterion<ThreadCpuTime>) {
             })
         });
 
+        // The directional statistic averages N(0, 1) projections: thresholds of a few
+        // averaged standard deviations, so that the bank runs on a share of the samples.
+        let thresholds = vec![0.8; n];
         let cal = Calibration {
             mean_distance_maha_pr: &pr,
             mean_distance_maha_tr: &tr,
+            direction_thresholds: &thresholds,
+            slow_direction_thresholds: &thresholds,
         };
         let detector = DetectorConfig {
-            threshold: 2.0 * n as f64,
+            threshold: 1.0,
             persistence: 3,
             window: 5,
         };
+        // The configuration `aerofdi fit` writes by default: directional statistic averaged
+        // over 1 s and 5 s, 60 s bias tracking, release after 2 s, clearing after 10 s (at 10 Hz).
+        let config = MonitorConfig {
+            statistic: Statistic::Directional,
+            average: 0.1,
+            slow_average: 0.02,
+            bias: 1.0 / 600.0,
+            release: 20,
+            clear: 100,
+            ..MonitorConfig::new(Method::RbeTr, detector)
+        };
         let mut monitor_buf = vec![0.0; Monitor::storage_len(n, m)];
-        let mut monitor = Monitor::new(
-            &t.view(),
-            &cal,
-            MonitorConfig::new(Method::MahaPr, detector),
-            &mut monitor_buf,
-        )
-        .unwrap();
+        let mut monitor = Monitor::new(&t.view(), &cal, config, &mut monitor_buf).unwrap();
         let mut k = 0;
         group.bench_function("monitor-step", |b| {
             b.iter(|| {

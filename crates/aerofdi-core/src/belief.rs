@@ -90,6 +90,15 @@ impl<'s> BeliefBank<'s> {
         self.declared = None;
     }
 
+    /// Makes this bank's state (log-odds and declaration) that of `other`, a bank of the same
+    /// size and settings.
+    pub fn copy_from(&mut self, other: &BeliefBank<'_>) -> Result<(), Error> {
+        check_len("bank", other.log_odds, self.n())?;
+        self.log_odds.copy_from_slice(other.log_odds);
+        self.declared = other.declared;
+        Ok(())
+    }
+
     /// Number of filters.
     pub fn n(&self) -> usize {
         self.log_odds.len()

@@ -11,8 +11,9 @@
 //!    giving per-sensor errors, `i_F` and `Â` ([`Isolation`], de-normalised by eq 45);
 //!    [`Model::isolation`] without the errors, [`Model::isolate_all`] all four at once.
 //! 4. [`BeliefBank`]: the Bayesian filters of §5 (eq 40–43) in log-odds.
-//! 5. [`Detector`]: `‖ρ‖²` against a threshold with M-of-N persistence.
-//! 6. [`Monitor`]: all of the above per raw sample, giving a [`Diagnosis`].
+//! 5. [`Detector`]: M-of-N persistence of a statistic over a threshold.
+//! 6. [`Monitor`]: all of the above per raw sample, with bias tracking, sequential directional
+//!    detection, reconstruction of declared sensors and clearing, giving a [`Diagnosis`].
 //!
 //! Storage is always the caller's: `storage_len(n, m)` functions give the sizes (they are
 //! `const fn`, and [`Storage`] wraps a fixed array for a `static`). No call allocates and no call
@@ -32,6 +33,8 @@
 //! let calibration = Calibration {
 //!     mean_distance_maha_pr: &[0.5, 0.5],
 //!     mean_distance_maha_tr: &[0.5, 0.5],
+//!     direction_thresholds: &[1.0, 1.0],
+//!     slow_direction_thresholds: &[1.0, 1.0],
 //! };
 //! let detector = DetectorConfig { threshold: 1.0, persistence: 1, window: 1 };
 //! let config = MonitorConfig::new(Method::RbePr, detector);
@@ -40,7 +43,7 @@
 //!
 //! // Sensor 0 reads 3 units too high: r = 3·w_0.
 //! let d = monitor.step(&[3.0, 0.0], &[])?;
-//! assert!(d.detected && d.active);
+//! assert!(d.detected && d.events.detected);
 //! let declared = d.declared.unwrap();
 //! assert_eq!(declared.sensor, 0);
 //! assert!((declared.amplitude.unwrap() - 3.0).abs() < 1e-12);
@@ -71,5 +74,8 @@ pub use method::Method;
 pub use model::{
     Model, ModelView, SYMMETRY_TOLERANCE, Storage, UNIT_DIAGONAL_TOLERANCE, WHITENING_TOLERANCE,
 };
-pub use monitor::{Activation, Calibration, Declared, Diagnosis, Monitor, MonitorConfig};
-pub use residual::{Frame, Validity};
+pub use monitor::{
+    Activation, Calibration, Declarations, Declared, Diagnosis, Events, MAX_DECLARED, Monitor,
+    MonitorConfig, Statistic,
+};
+pub use residual::{Frame, MAX_STANDARD_SCORE, Validity};

@@ -5,6 +5,12 @@ use crate::error::check_len;
 use crate::linalg::{dot, lower_mat_vec, mat_vec, mat_vec_sub};
 use crate::{Error, Model};
 
+/// Largest `|z|` of a z-scored value (eq 44): a finite reading farther than this many standard
+/// deviations from its mean is taken as this far. Such a reading is a fault by any measure, and
+/// the clamp keeps `‖r‖²` finite, so that it is detected and isolated instead of overflowing
+/// into a skipped sample (its amplitude estimate then saturates near `10¹² σ`).
+pub const MAX_STANDARD_SCORE: f64 = 1e12;
+
 /// Whether a loaded sample can be used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Validity {
@@ -22,11 +28,11 @@ pub struct Frame<'w> {
     pub(crate) n: usize,
     pub(crate) m: usize,
     /// z-scored sensors (n) then inputs (m).
-    z: &'w mut [f64],
-    r: &'w mut [f64],
-    rho: &'w mut [f64],
+    pub(crate) z: &'w mut [f64],
+    pub(crate) r: &'w mut [f64],
+    pub(crate) rho: &'w mut [f64],
     /// `y = L⁻¹ r` with `S_r = L Lᵀ`.
-    y: &'w mut [f64],
+    pub(crate) y: &'w mut [f64],
     pub(crate) r_norm2: f64,
     pub(crate) rho_norm2: f64,
     /// `rᵀ S_r⁻¹ r = ‖y‖²`.
@@ -99,12 +105,10 @@ impl Model<'_> {
         }
     }
 
-    /// Loads a raw sample: z-scores `x_raw` (n) and `u_raw` (m) with eq 44, then computes
-    /// `r = W x − W_u u` (eq 6), `ρ = W_t r` (eq 25) and their norms. O(n² + nm).
-    ///
-    /// Wrong lengths are an error; non-finite values are not: they give
-    /// [`Validity::NonFinite`] and leave no usable residual.
-    pub fn load(
+    /// The first half of [`Model::load`]: z-scoring and `r` only, so that the monitor can
+    /// correct `r` (bias, reconstruction) before [`Model::finish`] computes `ρ` and the norms.
+    /// The frame stays [`Validity::NonFinite`] until then.
+    pub(crate) fn load_primary(
         &self,
         frame: &mut Frame<'_>,
         x_raw: &[f64],
@@ -124,7 +128,7 @@ impl Model<'_> {
             .zip(self.mean_x)
             .zip(self.inv_std_x)
         {
-            *z = (raw - mu) * inv;
+            *z = ((raw - mu) * inv).clamp(-MAX_STANDARD_SCORE, MAX_STANDARD_SCORE);
         }
         for (((z, raw), mu), inv) in uz
             .iter_mut()
@@ -132,11 +136,28 @@ impl Model<'_> {
             .zip(self.mean_u)
             .zip(self.inv_std_u)
         {
-            *z = (raw - mu) * inv;
+            *z = ((raw - mu) * inv).clamp(-MAX_STANDARD_SCORE, MAX_STANDARD_SCORE);
         }
         mat_vec(self.w, xz, frame.r);
         mat_vec_sub(self.wu, uz, frame.r);
-        Ok(self.finish(frame))
+        Ok(Validity::Finite)
+    }
+
+    /// Loads a raw sample: z-scores `x_raw` (n) and `u_raw` (m) with eq 44, then computes
+    /// `r = W x − W_u u` (eq 6), `ρ = W_t r` (eq 25) and their norms. O(n² + nm).
+    ///
+    /// Wrong lengths are an error; non-finite values are not: they give
+    /// [`Validity::NonFinite`] and leave no usable residual.
+    pub fn load(
+        &self,
+        frame: &mut Frame<'_>,
+        x_raw: &[f64],
+        u_raw: &[f64],
+    ) -> Result<Validity, Error> {
+        match self.load_primary(frame, x_raw, u_raw)? {
+            Validity::Finite => Ok(self.finish(frame)),
+            Validity::NonFinite => Ok(Validity::NonFinite),
+        }
     }
 
     /// Loads a primary residual `r` (n, normalised units) directly, e.g. `r₀ + a·w_i` in a fault
@@ -152,7 +173,8 @@ impl Model<'_> {
         Ok(self.finish(frame))
     }
 
-    fn finish(&self, frame: &mut Frame<'_>) -> Validity {
+    /// `ρ = W_t r` (eq 25), `y = L⁻¹ r` and the norms of the `r` in `frame`; O(1.5 n²).
+    pub(crate) fn finish(&self, frame: &mut Frame<'_>) -> Validity {
         mat_vec(self.w_t, frame.r, frame.rho);
         lower_mat_vec(self.chol_inv, frame.r, frame.y);
         frame.r_norm2 = dot(frame.r, frame.r);

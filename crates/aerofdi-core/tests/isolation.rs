@@ -298,13 +298,20 @@ fn non_finite_samples_are_not_usable() {
             Validity::NonFinite
         );
     }
-    // Finite but overflowing: the residual norm is infinite.
-    let huge = vec![1e300; 4];
+    // Finite but absurd readings are faults, not missing data: the z-scores are clamped, so
+    // nothing overflows and the sensor reading 1e300 is isolated.
+    let mut huge = t.mean_x.clone();
+    huge[2] = 1e300;
     assert_eq!(
         model.load(&mut frame, &huge, &t.mean_u).unwrap(),
-        Validity::NonFinite
+        Validity::Finite
     );
-    assert!(model.amplitude(Method::RbePr, &frame, 0).is_none());
+    assert!(frame.statistic().is_finite());
+    for (method, (iso, _)) in Method::ALL.into_iter().zip(isolate_all(&model, &frame, 4)) {
+        let iso = iso.unwrap();
+        assert_eq!(iso.sensor, 2, "{method}");
+        assert!(iso.amplitude.is_finite() && iso.amplitude > 0.0);
+    }
     // A valid sample again is fine.
     assert_eq!(
         model.load(&mut frame, &x, &t.mean_u).unwrap(),

@@ -131,7 +131,7 @@ fn storage_sizes() {
     assert_eq!(Frame::len(14, 6), 62);
     assert_eq!(
         Monitor::storage_len(14, 6),
-        Model::storage_len(14, 6) + 62 + 7 * 14
+        Model::storage_len(14, 6) + 62 + 14 * 14
     );
     // Absurd sizes saturate instead of overflowing.
     assert_eq!(Model::storage_len(usize::MAX, 3), usize::MAX);

@@ -61,6 +61,8 @@ impl Fixture {
         let cal = Calibration {
             mean_distance_maha_pr: &self.pr,
             mean_distance_maha_tr: &self.tr,
+            direction_thresholds: &[1.0; N],
+            slow_direction_thresholds: &[1.0; N],
         };
         Monitor::new(&self.t.view(), &cal, config, &mut self.buf).unwrap()
     }
@@ -98,32 +100,43 @@ fn detects_activates_and_declares_the_faulty_sensor() {
                 let (mut x, u) = healthy(&t, &mut rng);
                 x[sensor] += a * t.std_x[sensor];
                 let d = mon.step(&x, &u).unwrap();
-                // Persistence: the third faulty sample raises the alarm and starts the bank.
-                assert_eq!(d.detected, k >= 22, "{method} k={k}");
-                assert_eq!(d.active, k >= 22);
-                for m in Method::ALL {
-                    let iso = d.isolation(m).unwrap();
-                    assert_eq!(iso.sensor, sensor, "{m}");
-                    let rel =
-                        (iso.amplitude - a * t.std_x[sensor]).abs() / (a * t.std_x[sensor]).abs();
-                    assert!(
-                        rel < 0.01,
-                        "{m}: {} vs {}",
-                        iso.amplitude,
-                        a * t.std_x[sensor]
-                    );
+                // Persistence: the third faulty sample raises the alarm and starts the bank,
+                // which declares at once; the fault is then reconstructed, the residual is
+                // clean again and the bank stops.
+                assert_eq!(d.detected, k == 22, "{method} k={k}");
+                assert_eq!(d.events.detected, k == 22, "{method} k={k}");
+                assert!(!d.active);
+                if k <= 22 {
+                    for m in Method::ALL {
+                        let iso = d.isolation(m).unwrap();
+                        assert_eq!(iso.sensor, sensor, "{m}");
+                        let rel = (iso.amplitude - a * t.std_x[sensor]).abs()
+                            / (a * t.std_x[sensor]).abs();
+                        assert!(
+                            rel < 0.01,
+                            "{m}: {} vs {}",
+                            iso.amplitude,
+                            a * t.std_x[sensor]
+                        );
+                    }
+                }
+                if let Some(dec) = d.events.declared {
+                    assert!(declared_at.is_none(), "{method}: declared twice");
+                    declared_at = Some(k);
+                    assert_eq!(dec.sensor, sensor, "{method}");
+                    assert_eq!(dec.amplitude, d.isolation(method).map(|i| i.amplitude));
                 }
                 if let Some(dec) = d.declared {
-                    declared_at.get_or_insert(k);
                     assert_eq!(dec.sensor, sensor, "{method}");
+                    assert_eq!(d.declarations.len(), 1);
+                    // The reconstruction estimates the amplitude of a nearly noise-free fault.
                     let amp = dec.amplitude.unwrap();
-                    assert_eq!(Some(amp), d.isolation(method).map(|i| i.amplitude));
+                    let rel = (amp - a * t.std_x[sensor]).abs() / (a * t.std_x[sensor]).abs();
+                    assert!(rel < 0.01, "{method} k={k}: {amp}");
                 }
             }
             // Nearly noise-free, the faulty sensor's ẽ ≪ 1: declared on the activation sample.
             assert_eq!(declared_at, Some(22), "{method}");
-            mon.beliefs(&mut beliefs).unwrap();
-            assert!(beliefs[sensor] > 0.99);
         }
     }
 }
@@ -162,13 +175,13 @@ fn non_finite_samples_are_skipped_without_touching_state() {
     let (x, u) = fault(&mut rng);
     let d = mon.step(&x, &u).unwrap();
     assert_eq!(d.sample, 8);
-    assert!(d.detected && d.active);
+    assert!(d.detected && d.events.detected);
     assert_eq!(d.declared.map(|d| d.sensor), Some(1));
     // A skipped sample after declaration keeps the declaration, without an amplitude.
     let (mut x, u) = fault(&mut rng);
     x[0] = f64::NAN;
     let d = mon.step(&x, &u).unwrap();
-    assert!(d.skipped && d.detected && d.active);
+    assert!(d.skipped && !d.detected && !d.active);
     assert_eq!(d.declared.map(|d| (d.sensor, d.amplitude)), Some((1, None)));
     // Wrong lengths are errors, not skips.
     assert!(mon.step(&x[..N - 1], &u).is_err());
@@ -197,9 +210,10 @@ fn external_trigger_and_reset() {
     mon.trigger();
     let (x, u) = faulty(&mut rng);
     let d = mon.step(&x, &u).unwrap();
-    assert!(d.active && d.detected);
+    // Declared on the first update; the bank then stops and the declaration stands.
+    assert!(!d.active && d.detected);
+    assert_eq!(d.events.declared.map(|d| d.sensor), Some(2));
     assert_eq!(d.declared.map(|d| d.sensor), Some(2));
-    mon.trigger(); // already running: no restart
     let (x, u) = faulty(&mut rng);
     assert_eq!(
         mon.step(&x, &u).unwrap().declared.map(|d| d.sensor),
@@ -218,8 +232,8 @@ fn external_trigger_and_reset() {
     mon.trigger();
     let (x, u) = faulty(&mut rng);
     let d = mon.step(&x, &u).unwrap();
-    assert!(d.active && !d.detected);
-    assert_eq!(d.declared.map(|d| d.sensor), Some(2));
+    assert!(!d.active && !d.detected);
+    assert_eq!(d.events.declared.map(|d| d.sensor), Some(2));
     assert_eq!(mon.config().method, Method::MahaPr);
     assert_eq!(mon.model().n(), N);
 }
@@ -250,16 +264,22 @@ fn invalid_configuration_is_rejected() {
     let bad_cal = Calibration {
         mean_distance_maha_pr: &pr,
         mean_distance_maha_tr: &zero,
+        direction_thresholds: &[1.0; N],
+        slow_direction_thresholds: &[1.0; N],
     };
     assert!(Monitor::new(&t.view(), &bad_cal, config, &mut buf).is_err());
     let short = Calibration {
         mean_distance_maha_pr: &pr[..N - 1],
         mean_distance_maha_tr: &f.tr,
+        direction_thresholds: &[1.0; N],
+        slow_direction_thresholds: &[1.0; N],
     };
     assert!(Monitor::new(&t.view(), &short, config, &mut buf).is_err());
     let good = Calibration {
         mean_distance_maha_pr: &pr,
         mean_distance_maha_tr: &f.tr,
+        direction_thresholds: &[1.0; N],
+        slow_direction_thresholds: &[1.0; N],
     };
     let mut c = config;
     c.detector.window = 0;

@@ -80,7 +80,12 @@ proptest! {
         let (n, m) = (4, 3);
         let t = random_model(n, m, seed);
         let means = vec![1.0; n];
-        let cal = Calibration { mean_distance_maha_pr: &means, mean_distance_maha_tr: &means };
+        let cal = Calibration {
+            mean_distance_maha_pr: &means,
+            mean_distance_maha_tr: &means,
+            direction_thresholds: &means,
+            slow_direction_thresholds: &means,
+        };
         let detector = DetectorConfig { threshold: 10.0, persistence: 2, window: 4 };
         let mut buf = vec![0.0; Monitor::storage_len(n, m)];
         let mut mon = Monitor::new(&t.view(), &cal, MonitorConfig::new(method, detector), &mut buf).unwrap();

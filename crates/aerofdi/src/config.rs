@@ -259,27 +259,63 @@ impl Default for BayesConfig {
     }
 }
 
-/// `[detection]`: the persistence test on ‖ρ‖² that starts the Bayesian bank.
+/// The detector's statistic (`[detection] statistic`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DetectionStatistic {
+    /// Averaged whitened projections of the residual on each sensor's fault direction, each
+    /// against its own threshold: sensitive to a fault on one sensor.
+    #[default]
+    Directional,
+    /// `‖ρ‖²` (χ² with n degrees of freedom): the paper's detection statistic.
+    Norm,
+}
+
+/// `[detection]`: what starts the Bayesian bank, how the residual bias is tracked, how its
+/// thresholds are calibrated and when a declaration ends.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct DetectionConfig {
-    /// Target share of fault-free training samples with ‖ρ‖² above the threshold.
-    pub false_alarm_rate: f64,
+    pub statistic: DetectionStatistic,
+    /// Time constant of the fast exponential average of each directional statistic, seconds
+    /// (> 0; the sample time or less: no averaging).
+    pub average_s: f64,
+    /// Time constant of the slow average, with its own thresholds, for faults too small for the
+    /// fast one, seconds (0: none).
+    pub slow_average_s: f64,
+    /// Time constant of the residual bias tracker, seconds (0: no tracking).
+    pub bias_time_constant_s: f64,
+    /// Target of the threshold calibration: alarm episodes per flight hour on the fault-free
+    /// calibration flights (training and validation), shared equally by the directions and
+    /// averages, before the margin.
+    pub false_alarms_per_hour: f64,
+    /// The calibrated thresholds are multiplied by this (≥ 1): rougher weather than the
+    /// calibration flights had should not fire the detector.
+    pub threshold_margin: f64,
     /// "Fault present" when at least `persistence_m` of the last `persistence_n` samples exceed it.
     pub persistence_m: usize,
     pub persistence_n: usize,
     /// A bank started by the detector that has declared nothing stops after this long without
     /// an alarm (0: it runs on until the end of the stream).
     pub release_s: f64,
+    /// A declaration is cleared after its sensor's averaged statistic has stayed under its
+    /// threshold this long (0: declarations stand).
+    pub clear_s: f64,
 }
 
 impl Default for DetectionConfig {
     fn default() -> Self {
         DetectionConfig {
-            false_alarm_rate: 1e-3,
+            statistic: DetectionStatistic::Directional,
+            average_s: 1.0,
+            slow_average_s: 5.0,
+            bias_time_constant_s: 60.0,
+            false_alarms_per_hour: 0.5,
+            threshold_margin: 1.25,
             persistence_m: 3,
             persistence_n: 5,
             release_s: 2.0,
+            clear_s: 10.0,
         }
     }
 }
@@ -377,16 +413,41 @@ impl Config {
             ));
         }
         let det = &self.detection;
-        if !(det.false_alarm_rate > 0.0 && det.false_alarm_rate < 1.0) {
+        if !(det.average_s.is_finite() && det.average_s > 0.0) {
             return Err(format!(
-                "detection.false_alarm_rate must be in (0, 1), got {}",
-                det.false_alarm_rate
+                "detection.average_s must be a positive number of seconds, got {}",
+                det.average_s
             ));
         }
-        if !(det.release_s.is_finite() && det.release_s >= 0.0) {
+        for (key, v) in [
+            ("slow_average_s", det.slow_average_s),
+            ("bias_time_constant_s", det.bias_time_constant_s),
+            ("release_s", det.release_s),
+            ("clear_s", det.clear_s),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "detection.{key} must be a number of seconds >= 0 (0: off), got {v}"
+                ));
+            }
+        }
+        if det.bias_time_constant_s > 0.0 && det.bias_time_constant_s < d.sample_time {
             return Err(format!(
-                "detection.release_s must be a number of seconds >= 0, got {}",
-                det.release_s
+                "detection.bias_time_constant_s must be 0 (off) or at least the sample time \
+                 {} s, got {}",
+                d.sample_time, det.bias_time_constant_s
+            ));
+        }
+        if !(det.false_alarms_per_hour.is_finite() && det.false_alarms_per_hour >= 0.0) {
+            return Err(format!(
+                "detection.false_alarms_per_hour must be a number >= 0, got {}",
+                det.false_alarms_per_hour
+            ));
+        }
+        if !(det.threshold_margin.is_finite() && det.threshold_margin >= 1.0) {
+            return Err(format!(
+                "detection.threshold_margin must be a number >= 1, got {}",
+                det.threshold_margin
             ));
         }
         if det.persistence_n > aerofdi_core::MAX_WINDOW {

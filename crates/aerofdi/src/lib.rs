@@ -9,6 +9,7 @@
 //! `no_std` crate `aerofdi-core`.
 
 pub mod config;
+pub mod crossval;
 pub mod data;
 pub mod error;
 pub mod evaluate;

@@ -11,7 +11,7 @@ use crate::error::{Error, Result};
 /// Value of the `format` key.
 pub const FORMAT: &str = "aerofdi-model";
 /// Value of the `version` key this library writes and reads.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 
 /// A fitted model, as stored in the model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -105,17 +105,35 @@ pub struct SensorSelection {
     pub validation_rmse: Option<f64>,
 }
 
-/// Detector settings and its threshold on ‖ρ‖², set from the training flights.
+/// The detector's calibration (its settings are `config.detection`): thresholds set on the
+/// fault-free calibration flights and the false alarms measured there with them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Detection {
-    pub false_alarm_rate: f64,
-    pub persistence_m: usize,
-    pub persistence_n: usize,
-    /// An undeclared bank started by the detector stops after this long without an alarm.
-    pub release_s: f64,
-    /// The (1 − false_alarm_rate) quantile of ‖ρ‖² over the fault-free training samples.
+    /// Threshold of the M-of-N test on the statistic: on ‖ρ‖² for the norm statistic, 1 for the
+    /// directional one (whose scale is in `direction_thresholds`).
     pub threshold: f64,
+    /// h_i of each sensor's fast averaged directional statistic (unused by the norm statistic).
+    pub direction_thresholds: Vec<f64>,
+    /// H_i of the slow averages (unused without them).
+    pub slow_direction_thresholds: Vec<f64>,
+    /// Per calibration flight, the alarms and declarations of the final monitor on it.
+    pub calibration_flights: Vec<FalseAlarmRecord>,
+}
+
+/// What the calibrated monitor does on one fault-free calibration flight.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FalseAlarmRecord {
+    pub path: PathBuf,
+    /// `training` or `validation`.
+    pub role: String,
+    /// Used flight time, hours.
+    pub hours: f64,
+    /// Alarm episodes of the detector (with the default method's bank).
+    pub detections: usize,
+    /// Declarations per method, in the order maha-pr, maha-tr, rbe-pr, rbe-tr.
+    pub declarations: Vec<usize>,
 }
 
 /// Mean fault-free distances min(e⁺, e⁻) per sensor, over the training samples (§5.2.1).
@@ -203,6 +221,9 @@ impl Model {
         }
         let model: Model = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
         model.check().map_err(err)?;
+        crate::online::ModelBuffers::new(&model)
+            .check_with_core()
+            .map_err(|e| err(format!("the model is not usable by the core: {e}")))?;
         Ok(model)
     }
 
@@ -262,11 +283,40 @@ impl Model {
         if !positive {
             return Err("`calibration` distances must be finite and positive".into());
         }
-        if !(self.detection.threshold.is_finite() && self.detection.threshold > 0.0) {
+        let det = &self.detection;
+        if !(det.threshold.is_finite() && det.threshold > 0.0) {
             return Err("`detection.threshold` must be finite and positive".into());
         }
-        if !(self.detection.release_s.is_finite() && self.detection.release_s >= 0.0) {
-            return Err("`detection.release_s` must be a number of seconds >= 0".into());
+        for (key, h) in [
+            ("direction_thresholds", &det.direction_thresholds),
+            ("slow_direction_thresholds", &det.slow_direction_thresholds),
+        ] {
+            if h.len() != n {
+                return Err(format!(
+                    "`detection.{key}` has {} entries, expected {n} (one per sensor)",
+                    h.len()
+                ));
+            }
+            if let Some(i) = h.iter().position(|h| !(h.is_finite() && *h > 0.0)) {
+                return Err(format!(
+                    "`detection.{key}`[{i}] must be finite and positive, got {}",
+                    h[i]
+                ));
+            }
+        }
+        if let Some(s) = self
+            .sensors
+            .iter()
+            .find(|s| s.max_fault.is_some_and(|a| !(a.is_finite() && a > 0.0)))
+        {
+            return Err(format!(
+                "`sensors` entry `{}`: max_fault must be a positive number",
+                s.name
+            ));
+        }
+        let positive = self.eigenvalues.iter().all(|v| v.is_finite() && *v >= 0.0);
+        if !positive {
+            return Err("`eigenvalues` must be finite and non-negative".into());
         }
         if !(self.sample_time.is_finite() && self.sample_time > 0.0) {
             return Err("`sample_time` must be a positive number of seconds".into());

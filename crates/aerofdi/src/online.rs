@@ -2,8 +2,10 @@
 //! monitor settings the model records.
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig,
+    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Statistic,
 };
+
+use crate::config::{DetectionConfig, DetectionStatistic};
 
 use crate::error::{Error, Result};
 use crate::model::Model;
@@ -23,10 +25,55 @@ pub struct ModelBuffers {
     w_t: Vec<f64>,
     mean_distance_maha_pr: Vec<f64>,
     mean_distance_maha_tr: Vec<f64>,
+    direction_thresholds: Vec<f64>,
+    slow_direction_thresholds: Vec<f64>,
     detector: DetectorConfig,
     alpha: f64,
     belief_threshold: f64,
-    release: u32,
+    timing: Timing,
+}
+
+/// The detection settings of `[detection]` in the core's units: sample weights and counts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Timing {
+    pub statistic: Statistic,
+    /// `λ_d = min(1, Ts / average_s)`.
+    pub average: f64,
+    /// `λ_s = min(1, Ts / slow_average_s)` (0: none).
+    pub slow_average: f64,
+    /// `λ_b = Ts / bias_time_constant_s` (0: off).
+    pub bias: f64,
+    /// `release_s / Ts`, rounded.
+    pub release: u32,
+    /// `clear_s / Ts`, rounded.
+    pub clear: u32,
+}
+
+impl Timing {
+    /// The core's view of `settings` at `sample_time` seconds per sample.
+    pub fn new(settings: &DetectionConfig, sample_time: f64) -> Timing {
+        // Saturating float-to-int conversions: a huge time means "never".
+        let samples = |seconds: f64| (seconds / sample_time).round() as u32;
+        Timing {
+            statistic: match settings.statistic {
+                DetectionStatistic::Directional => Statistic::Directional,
+                DetectionStatistic::Norm => Statistic::Norm,
+            },
+            average: (sample_time / settings.average_s).min(1.0),
+            slow_average: if settings.slow_average_s > 0.0 {
+                (sample_time / settings.slow_average_s).min(1.0)
+            } else {
+                0.0
+            },
+            bias: if settings.bias_time_constant_s > 0.0 {
+                (sample_time / settings.bias_time_constant_s).min(1.0)
+            } else {
+                0.0
+            },
+            release: samples(settings.release_s),
+            clear: samples(settings.clear_s),
+        }
+    }
 }
 
 impl ModelBuffers {
@@ -46,15 +93,30 @@ impl ModelBuffers {
             w_t: Model::flat(&model.transform),
             mean_distance_maha_pr: model.calibration.mean_distance_maha_pr.clone(),
             mean_distance_maha_tr: model.calibration.mean_distance_maha_tr.clone(),
+            direction_thresholds: model.detection.direction_thresholds.clone(),
+            slow_direction_thresholds: model.detection.slow_direction_thresholds.clone(),
             detector: DetectorConfig {
                 threshold: model.detection.threshold,
-                persistence: model.detection.persistence_m,
-                window: model.detection.persistence_n,
+                persistence: model.config.detection.persistence_m,
+                window: model.config.detection.persistence_n,
             },
             alpha: model.bayes.alpha_distance,
             belief_threshold: model.bayes.threshold,
-            // Saturating float-to-int conversion: a huge release means "never".
-            release: (model.detection.release_s / model.sample_time).round() as u32,
+            timing: Timing::new(&model.config.detection, model.sample_time),
+        }
+    }
+
+    /// The same model with other detector thresholds: on the statistic, and on the fast and
+    /// slow directional averages.
+    pub fn with_thresholds(&self, threshold: f64, fast: &[f64], slow: &[f64]) -> ModelBuffers {
+        ModelBuffers {
+            detector: DetectorConfig {
+                threshold,
+                ..self.detector
+            },
+            direction_thresholds: fast.to_vec(),
+            slow_direction_thresholds: slow.to_vec(),
+            ..self.clone()
         }
     }
 
@@ -79,6 +141,8 @@ impl ModelBuffers {
         Calibration {
             mean_distance_maha_pr: &self.mean_distance_maha_pr,
             mean_distance_maha_tr: &self.mean_distance_maha_tr,
+            direction_thresholds: &self.direction_thresholds,
+            slow_direction_thresholds: &self.slow_direction_thresholds,
         }
     }
 
@@ -88,10 +152,28 @@ impl ModelBuffers {
             method,
             alpha: self.alpha,
             belief_threshold: self.belief_threshold,
+            statistic: self.timing.statistic,
             detector: self.detector,
+            average: self.timing.average,
+            slow_average: self.timing.slow_average,
+            bias: self.timing.bias,
             activation,
-            release: self.release,
+            release: self.timing.release,
+            clear: self.timing.clear,
         }
+    }
+
+    /// Checks that the core accepts the model (positive definite S_r, W_t whitening it, the
+    /// directions, the calibration and the monitor settings) by building a monitor.
+    pub fn check_with_core(&self) -> std::result::Result<(), aerofdi_core::Error> {
+        let mut storage = self.monitor_storage();
+        Monitor::new(
+            &self.view(),
+            &self.calibration(),
+            self.monitor_config(Method::RbeTr, Activation::Detector),
+            &mut storage,
+        )
+        .map(|_| ())
     }
 
     /// A buffer of the length a [`Monitor`] of this model needs.
@@ -127,10 +209,78 @@ impl ModelBuffers {
 }
 
 /// A core error on a model that passed [`Model::check`] means the model file is inconsistent
-/// (e.g. W_t does not whiten S_r).
-pub fn core_error(e: aerofdi_core::Error) -> Error {
-    Error::Model {
-        path: "<model>".into(),
+/// (e.g. W_t does not whiten S_r); `path` names the model file.
+pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
+    move |e| Error::Model {
+        path: path.to_path_buf(),
         message: format!("the model is not usable by the core: {e}"),
     }
+}
+
+/// [`core_error_in`] for a model in memory, whose every path was checked when it was read or
+/// fitted: a failure here is a programming error, reported as such rather than a panic.
+pub fn core_error(e: aerofdi_core::Error) -> Error {
+    core_error_in("<model in memory>".as_ref())(e)
+}
+
+/// A gap between two consecutive used samples longer than this (seconds) starts a new segment:
+/// the monitor's bias tracker, averages and detector restart ([`Monitor::new_segment`]).
+pub const SEGMENT_GAP_S: f64 = 1.0;
+
+/// Tells, sample by sample, where a new segment of data begins.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Segments {
+    gap_s: f64,
+    last: Option<f64>,
+    /// Segments begun so far.
+    pub count: usize,
+    /// Seconds spent in gaps between segments.
+    pub gap_seconds: f64,
+}
+
+impl Segments {
+    /// Segments split at gaps longer than `gap_s` seconds.
+    pub fn new(gap_s: f64) -> Segments {
+        Segments {
+            gap_s,
+            last: None,
+            count: 0,
+            gap_seconds: 0.0,
+        }
+    }
+
+    /// Whether the used sample at `time` begins a new segment (the first one does).
+    pub fn starts(&mut self, time: f64) -> bool {
+        let new = match self.last {
+            None => true,
+            Some(last) if time - last > self.gap_s => {
+                self.gap_seconds += time - last;
+                true
+            }
+            Some(_) => false,
+        };
+        self.last = Some(time);
+        self.count += usize::from(new);
+        new
+    }
+}
+
+/// Runs `monitor` over the used samples of `flight`, restarting it at each segment, and calls
+/// `each(row, diagnosis, monitor)` after every step. Returns the segment counter.
+pub fn replay(
+    monitor: &mut Monitor<'_>,
+    flight: &crate::data::Flight,
+    mut each: impl FnMut(usize, &aerofdi_core::Diagnosis, &Monitor<'_>),
+) -> Result<Segments> {
+    let mut segments = Segments::new(SEGMENT_GAP_S);
+    for k in flight.used_indices() {
+        if segments.starts(flight.time[k]) {
+            monitor.new_segment();
+        }
+        let d = monitor
+            .step(flight.x_row(k), flight.u_row(k))
+            .map_err(core_error)?;
+        each(k, &d, monitor);
+    }
+    Ok(segments)
 }

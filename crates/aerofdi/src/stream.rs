@@ -1,31 +1,37 @@
-//! The streaming monitor: CSV rows in (a file or a live telemetry pipe, read row by row), one
-//! diagnosis of the core's [`Monitor`] out per row, as JSON lines or as declarations only.
+//! The streaming monitor: a flight's rows in (a CSV file or a live telemetry pipe, read row by
+//! row; a ULog, DataFlash or Parquet file, read whole through the log readers), one diagnosis of
+//! the core's [`Monitor`] out per row, as JSON lines or as events only.
 //!
-//! Rows the model's sample rule rejects are not given to the monitor (its models hold only in
-//! the flight phase they were fitted on) and are reported as `"used": false`. Missing or
-//! non-finite values are given to it: the core skips such a sample without touching its state
-//! and the row is reported with `"skipped": true`. The bank starts at the first detector alarm
-//! (§5, eq 43) — or, with a trigger time, at the first used row at or after it (the paper's ideal
-//! detection at k_f) — and the first sensor whose belief reaches the threshold is declared; that
-//! declaration stands for the rest of the stream.
+//! Every row is read exactly as `fit` reads it (one [`Plan`] of the model's configuration):
+//! each signal from its `source` column, converted by its `scale` and `offset`, the sample rule
+//! on the converted values. Rows the rule rejects are not given to the monitor (its models hold
+//! only in the flight phase they were fitted on) and are reported as `"used": false`; the flight
+//! phase keys (`min_duration_s`, `bridge_gaps_s`) need later rows and apply to logs read whole,
+//! not to a CSV stream. Missing or non-finite values are given to the monitor, which skips the
+//! sample without touching its state (`"skipped": true`). A gap of more than
+//! [`SEGMENT_GAP_S`] between used rows starts a new segment. Times must increase: a row whose
+//! time is not after the previous row's is an error naming it.
+//!
+//! The bank starts at a detection (or, with a trigger time, at the first used row at or after
+//! it: the paper's ideal detection); declarations and clears are reported as they happen.
 
 use std::io::{BufRead, Write};
 use std::path::Path;
 
-use aerofdi_core::{Activation, Method};
+use aerofdi_core::{Activation, Diagnosis, Method};
 use serde_json::json;
 
-use crate::data::Header;
+use crate::data::{Format, Header, Plan};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::online::{ModelBuffers, core_error};
+use crate::online::{ModelBuffers, SEGMENT_GAP_S, Segments, core_error_in};
 
 /// What the stream prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Output {
     /// One JSON object per row.
     JsonLines,
-    /// One line per declaration, and a closing line.
+    /// One line per event (detection, declaration, clear), and a closing line.
     Summary,
 }
 
@@ -40,15 +46,34 @@ pub struct Declaration {
     pub detected_at: f64,
 }
 
-/// Counts over a whole stream.
+/// A declaration that ended.
 #[derive(Debug, Clone, PartialEq)]
+pub struct Clear {
+    pub time: f64,
+    pub sensor: String,
+}
+
+/// Counts over a whole stream.
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct StreamSummary {
     pub rows: usize,
     pub used: usize,
     pub skipped: usize,
+    /// Segments of used rows (split at gaps longer than [`SEGMENT_GAP_S`]).
+    pub segments: usize,
     /// Rows on which the detector's M-of-N alarm was on.
     pub alarms: usize,
-    pub declaration: Option<Declaration>,
+    /// Detections: the bank started by an alarm.
+    pub detections: usize,
+    pub declarations: Vec<Declaration>,
+    pub clears: Vec<Clear>,
+}
+
+impl StreamSummary {
+    /// The first declaration, if any.
+    pub fn first_declaration(&self) -> Option<&Declaration> {
+        self.declarations.first()
+    }
 }
 
 /// How the monitor runs.
@@ -61,171 +86,358 @@ pub struct StreamSettings {
     pub output: Output,
 }
 
-/// Runs the monitor of `model` over CSV rows from `input`, writing to `output`. `name` is used
-/// in error messages. Output is flushed after every row.
+/// One row as the monitor takes it.
+struct Row<'a> {
+    time: f64,
+    used: bool,
+    x: &'a [f64],
+    u: &'a [f64],
+}
+
+/// The monitor over rows, writing as it goes.
+struct Runner<'m, W: Write> {
+    model: &'m Model,
+    settings: StreamSettings,
+    output: W,
+    summary: StreamSummary,
+    segments: Segments,
+    detected_at: Option<f64>,
+    last_time: Option<f64>,
+    beliefs: Vec<f64>,
+}
+
+/// Runs the monitor of `model` over the CSV rows of `input`, writing to `output`. `name` is
+/// used in error messages; `model_path` names the model in core errors. Output is flushed after
+/// every row.
 pub fn monitor_csv(
     model: &Model,
+    model_path: &Path,
     settings: StreamSettings,
     input: impl BufRead,
-    mut output: impl Write,
+    output: impl Write,
     name: &Path,
 ) -> Result<StreamSummary> {
-    let (method, mode) = (settings.method, settings.output);
-    let activation = match settings.trigger_at {
-        Some(_) => Activation::External,
-        None => Activation::Detector,
-    };
+    check_trigger(settings)?;
     let err = |message: String| Error::Data {
         path: name.to_path_buf(),
         message,
     };
-    let io = |e: std::io::Error| Error::io("<output>", e);
-    let buffers = ModelBuffers::new(model);
-    let mut storage = buffers.monitor_storage();
-    let mut monitor = buffers.monitor(method, activation, &mut storage)?;
+    let plan = Plan::of(&model.config);
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(input);
     let header = Header::new(reader.headers().map_err(|e| err(e.to_string()))?);
-    let column = |wanted: &str, role: &str| header.find(wanted, role).map_err(err);
-    let time_col = column(&model.time_column, "time column")?;
-    let sensor_cols: Vec<usize> = model
-        .sensors
+    let time_col = header.find(&plan.time_column, "time column").map_err(err)?;
+    let cols: Vec<usize> = plan
+        .wanted
         .iter()
-        .map(|s| column(&s.name, "sensor"))
+        .map(|w| header.find(w.source_name(), w.role).map_err(err))
         .collect::<Result<_>>()?;
-    let input_cols: Vec<usize> = model
-        .inputs
-        .iter()
-        .map(|s| column(&s.name, "input"))
-        .collect::<Result<_>>()?;
-    let rule_cols: Vec<usize> = match &model.sample_rule {
-        Some(rule) => rule
-            .columns()
-            .map(|c| column(c, "sample rule"))
-            .collect::<Result<_>>()?,
-        None => Vec::new(),
-    };
-
-    let (n, m) = (model.n_x(), model.n_u());
-    let mut x = vec![0.0; n];
-    let mut u = vec![0.0; m];
-    let mut beliefs = vec![0.0; n];
-    let mut summary = StreamSummary {
-        rows: 0,
-        used: 0,
-        skipped: 0,
-        alarms: 0,
-        declaration: None,
-    };
-    let mut detected_at: Option<f64> = None;
+    let (n, m) = (plan.n_x, plan.n_u);
+    let mut values = vec![0.0; plan.wanted.len()];
+    let mut runner = Runner::new(model, settings, output);
+    let buffers = ModelBuffers::new(model);
+    let mut storage = buffers.monitor_storage();
+    let mut monitor = new_monitor(&buffers, &runner, &mut storage, model_path)?;
     let mut record = ::csv::StringRecord::new();
     while reader
         .read_record(&mut record)
         .map_err(|e| err(e.to_string()))?
     {
-        let cell = |col: usize| header.number(&record, col).map_err(err);
-        summary.rows += 1;
-        let time = cell(time_col)?;
-        let used = match &model.sample_rule {
-            Some(rule) => {
-                let mut all = true;
-                for (cond, &c) in rule.conditions.iter().zip(&rule_cols) {
-                    all &= cond.holds(cell(c)?);
-                }
-                all
-            }
-            None => true,
+        let time = header.number(&record, time_col).map_err(err)?;
+        for ((v, &c), w) in values.iter_mut().zip(&cols).zip(&plan.wanted) {
+            *v = w.source.convert(header.number(&record, c).map_err(err)?);
+        }
+        let used = model.sample_rule.as_ref().is_none_or(|rule| {
+            rule.conditions
+                .iter()
+                .zip(&plan.rule)
+                .all(|(cond, &i)| cond.holds(values[i]))
+        });
+        let line = record.position().map_or(0, |p| p.line());
+        let row = Row {
+            time,
+            used,
+            x: &values[..n],
+            u: &values[n..n + m],
         };
-        if !used {
-            if mode == Output::JsonLines {
-                writeln!(output, "{}", json!({"time": time, "used": false})).map_err(io)?;
-                output.flush().map_err(io)?;
+        runner
+            .row(&mut monitor, &row, model_path)
+            .map_err(|e| locate(e, name, &format!("line {line}")))?;
+    }
+    runner.finish(name)
+}
+
+/// Runs the monitor of `model` over a flight log read whole (ULog, DataFlash, Parquet, or CSV
+/// with the flight-phase keys) with the model's configuration.
+pub fn monitor_file(
+    model: &Model,
+    model_path: &Path,
+    settings: StreamSettings,
+    path: &Path,
+    output: impl Write,
+) -> Result<StreamSummary> {
+    check_trigger(settings)?;
+    let flight = crate::data::read_flight(path, &model.config)?;
+    let mut runner = Runner::new(model, settings, output);
+    let buffers = ModelBuffers::new(model);
+    let mut storage = buffers.monitor_storage();
+    let mut monitor = new_monitor(&buffers, &runner, &mut storage, model_path)?;
+    for k in 0..flight.rows() {
+        let row = Row {
+            time: flight.time[k],
+            used: flight.used[k],
+            x: flight.x_row(k),
+            u: flight.u_row(k),
+        };
+        runner
+            .row(&mut monitor, &row, model_path)
+            .map_err(|e| locate(e, path, &format!("row {}", k + 1)))?;
+    }
+    runner.finish(path)
+}
+
+/// Whether `path` is read whole by [`monitor_file`] rather than streamed: every format but CSV,
+/// and CSV when the model's configuration has flight-phase keys (they need later rows).
+pub fn reads_whole(model: &Model, path: &Path) -> Result<bool> {
+    let phases = model.config.data.min_duration_s > 0.0 || model.config.data.bridge_gaps_s > 0.0;
+    Ok(Format::of(path)? != Format::Csv || phases)
+}
+
+fn new_monitor<'s, W: Write>(
+    buffers: &ModelBuffers,
+    runner: &Runner<'_, W>,
+    storage: &'s mut [f64],
+    model_path: &Path,
+) -> Result<aerofdi_core::Monitor<'s>> {
+    aerofdi_core::Monitor::new(
+        &buffers.view(),
+        &buffers.calibration(),
+        buffers.monitor_config(runner.settings.method, runner.activation()),
+        storage,
+    )
+    .map_err(core_error_in(model_path))
+}
+
+fn check_trigger(settings: StreamSettings) -> Result<()> {
+    match settings.trigger_at {
+        Some(t) if !t.is_finite() => Err(Error::Evaluate(format!(
+            "the trigger time must be a finite number of seconds, got {t}"
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Adds the place in the flight to a time-order error.
+fn locate(e: Error, path: &Path, place: &str) -> Error {
+    match e {
+        Error::Data { message, .. } => Error::Data {
+            path: path.to_path_buf(),
+            message: format!("{place}: {message}"),
+        },
+        other => other,
+    }
+}
+
+impl<'m, W: Write> Runner<'m, W> {
+    fn new(model: &'m Model, settings: StreamSettings, output: W) -> Self {
+        Runner {
+            model,
+            settings,
+            output,
+            summary: StreamSummary::default(),
+            segments: Segments::new(SEGMENT_GAP_S),
+            detected_at: None,
+            last_time: None,
+            beliefs: vec![0.0; model.n_x()],
+        }
+    }
+
+    fn activation(&self) -> Activation {
+        match self.settings.trigger_at {
+            Some(_) => Activation::External,
+            None => Activation::Detector,
+        }
+    }
+
+    fn write(&mut self, line: std::fmt::Arguments<'_>) -> Result<()> {
+        let io = |e: std::io::Error| Error::io("<output>", e);
+        self.output.write_fmt(line).map_err(io)?;
+        self.output.write_all(b"\n").map_err(io)?;
+        self.output.flush().map_err(io)
+    }
+
+    fn row(
+        &mut self,
+        monitor: &mut aerofdi_core::Monitor<'_>,
+        row: &Row<'_>,
+        model_path: &Path,
+    ) -> Result<()> {
+        let time = row.time;
+        if !time.is_finite() {
+            return Err(Error::Data {
+                path: Default::default(),
+                message: format!("the time `{time}` is not a finite number"),
+            });
+        }
+        if let Some(last) = self.last_time
+            && time <= last
+        {
+            return Err(Error::Data {
+                path: Default::default(),
+                message: format!(
+                    "time {time} s is not after the previous row's {last} s: rows must be in \
+                     increasing time order, without duplicates"
+                ),
+            });
+        }
+        self.last_time = Some(time);
+        self.summary.rows += 1;
+        if !row.used {
+            if self.settings.output == Output::JsonLines {
+                self.write(format_args!("{}", json!({"time": time, "used": false})))?;
             }
-            continue;
+            return Ok(());
         }
-        summary.used += 1;
-        for (v, &c) in x.iter_mut().zip(&sensor_cols) {
-            *v = cell(c)?;
+        self.summary.used += 1;
+        if self.segments.starts(time) {
+            monitor.new_segment();
         }
-        for (v, &c) in u.iter_mut().zip(&input_cols) {
-            *v = cell(c)?;
-        }
-        if settings.trigger_at.is_some_and(|t| time >= t) {
+        if self.settings.trigger_at.is_some_and(|t| time >= t) {
             monitor.trigger();
         }
-        let diagnosis = monitor.step(&x, &u).map_err(core_error)?;
-        summary.skipped += usize::from(diagnosis.skipped);
-        summary.alarms += usize::from(diagnosis.detected);
-        // The start of the current activation (a released bank starts afresh at the next alarm).
-        if !diagnosis.active {
-            detected_at = None;
-        } else if detected_at.is_none() {
-            detected_at = Some(time);
+        let d = monitor
+            .step(row.x, row.u)
+            .map_err(core_error_in(model_path))?;
+        self.summary.segments = self.segments.count;
+        self.summary.skipped += usize::from(d.skipped);
+        self.summary.alarms += usize::from(d.detected);
+        // The start of the current activation: an alarm's, or the trigger's.
+        if d.events.detected || (d.active && self.detected_at.is_none()) {
+            self.detected_at = Some(time);
         }
-        let newly_declared = summary.declaration.is_none() && diagnosis.declared.is_some();
-        if let (true, Some(d)) = (newly_declared, diagnosis.declared) {
+        if d.events.detected {
+            self.summary.detections += 1;
+        }
+        if let Some(sensor) = d.events.cleared {
+            let clear = Clear {
+                time,
+                sensor: self.model.sensors[sensor].name.clone(),
+            };
+            if self.settings.output == Output::Summary {
+                self.write(format_args!(
+                    "t = {time:.2} s: fault on {} cleared",
+                    clear.sensor
+                ))?;
+            }
+            self.summary.clears.push(clear);
+        }
+        if d.events.detected && self.settings.output == Output::Summary {
+            self.write(format_args!("t = {time:.2} s: fault detected"))?;
+        }
+        if let Some(declared) = d.events.declared {
             let declaration = Declaration {
                 time,
-                sensor: model.sensors[d.sensor].name.clone(),
-                amplitude: d.amplitude,
-                detected_at: detected_at.unwrap_or(time),
+                sensor: self.model.sensors[declared.sensor].name.clone(),
+                amplitude: declared.amplitude,
+                detected_at: self.detected_at.unwrap_or(time),
             };
-            if mode == Output::Summary {
-                writeln!(output, "{}", describe(&declaration, model, d.sensor)).map_err(io)?;
-                output.flush().map_err(io)?;
+            if self.settings.output == Output::Summary {
+                let text = describe(&declaration, self.model, declared.sensor);
+                self.write(format_args!("{text}"))?;
             }
-            summary.declaration = Some(declaration);
+            self.summary.declarations.push(declaration);
         }
-        if mode == Output::JsonLines {
-            monitor.beliefs(&mut beliefs).map_err(core_error)?;
-            let isolations: serde_json::Map<String, serde_json::Value> = Method::ALL
-                .iter()
-                .map(|&method| {
-                    let value = match diagnosis.isolation(method) {
-                        Some(i) => json!({
-                            "sensor": model.sensors[i.sensor].name,
-                            "amplitude": i.amplitude,
-                        }),
-                        None => serde_json::Value::Null,
-                    };
-                    (method.as_str().to_string(), value)
-                })
-                .collect();
-            let declared = diagnosis
-                .declared
-                .map(|d| json!({"sensor": model.sensors[d.sensor].name, "amplitude": d.amplitude}));
-            let row = json!({
-                "time": time,
-                "used": true,
-                "skipped": diagnosis.skipped,
-                "statistic": finite_or_null(diagnosis.statistic),
-                "detected": diagnosis.detected,
-                "active": diagnosis.active,
-                "beliefs": if diagnosis.active { json!(beliefs) } else { serde_json::Value::Null },
-                "declared": declared,
-                "isolations": isolations,
+        if !d.active {
+            self.detected_at = None;
+        }
+        if self.settings.output == Output::JsonLines {
+            monitor
+                .beliefs(&mut self.beliefs)
+                .map_err(core_error_in(model_path))?;
+            let line = self.json_line(time, &d);
+            self.write(format_args!("{line}"))?;
+        }
+        Ok(())
+    }
+
+    fn json_line(&self, time: f64, d: &Diagnosis) -> serde_json::Value {
+        let sensors = &self.model.sensors;
+        let isolations: serde_json::Map<String, serde_json::Value> = Method::ALL
+            .iter()
+            .map(|&method| {
+                let value = match d.isolation(method) {
+                    Some(i) => json!({
+                        "sensor": sensors[i.sensor].name,
+                        "amplitude": i.amplitude,
+                    }),
+                    None => serde_json::Value::Null,
+                };
+                (method.as_str().to_string(), value)
+            })
+            .collect();
+        let declared = |x: &aerofdi_core::Declared| json!({"sensor": sensors[x.sensor].name, "amplitude": x.amplitude});
+        let mut events = Vec::new();
+        if d.events.detected {
+            events.push(json!({"kind": "detected"}));
+        }
+        if let Some(x) = d.events.declared {
+            events.push(json!({"kind": "declared", "sensor": sensors[x.sensor].name, "amplitude": x.amplitude}));
+        }
+        if let Some(s) = d.events.cleared {
+            events.push(json!({"kind": "cleared", "sensor": sensors[s].name}));
+        }
+        json!({
+            "time": time,
+            "used": true,
+            "skipped": d.skipped,
+            "statistic": finite_or_null(d.statistic),
+            "detected": d.detected,
+            "active": d.active,
+            "beliefs": if d.active { json!(self.beliefs) } else { serde_json::Value::Null },
+            "declared": d.declared.as_ref().map(declared),
+            "declarations": d.declarations.as_slice().iter().map(declared).collect::<Vec<_>>(),
+            "events": events,
+            "isolations": isolations,
+        })
+    }
+
+    fn finish(mut self, name: &Path) -> Result<StreamSummary> {
+        if let Some(t) = self.settings.trigger_at
+            && self.last_time.is_none_or(|last| t > last)
+        {
+            return Err(Error::Data {
+                path: name.to_path_buf(),
+                message: format!(
+                    "the trigger time {t} s is after the last row ({}): nothing was triggered",
+                    self.last_time
+                        .map_or("no rows".to_string(), |l| format!("t = {l} s"))
+                ),
             });
-            writeln!(output, "{row}").map_err(io)?;
-            output.flush().map_err(io)?;
         }
-    }
-    if mode == Output::Summary {
-        if summary.declaration.is_none() {
-            writeln!(output, "no fault declared").map_err(io)?;
+        if self.settings.output == Output::Summary {
+            let s = &self.summary;
+            let (declarations, clears) = (s.declarations.len(), s.clears.len());
+            if declarations == 0 {
+                self.write(format_args!("no fault declared"))?;
+            }
+            let s = &self.summary;
+            let text = format!(
+                "{} rows, {} used by the sample rule in {} segment(s), {} skipped (missing \
+                 values), detector alarm on {}, {} detection(s), {declarations} declaration(s), \
+                 {clears} clear(s), method {}",
+                s.rows,
+                s.used,
+                s.segments,
+                s.skipped,
+                s.alarms,
+                s.detections,
+                self.settings.method.as_str()
+            );
+            self.write(format_args!("{text}"))?;
         }
-        writeln!(
-            output,
-            "{} rows, {} used by the sample rule, {} skipped (missing values), detector alarm on {}, method {}",
-            summary.rows,
-            summary.used,
-            summary.skipped,
-            summary.alarms,
-            method.as_str()
-        )
-        .map_err(io)?;
+        Ok(self.summary)
     }
-    Ok(summary)
 }
 
 fn finite_or_null(v: f64) -> serde_json::Value {
@@ -236,7 +448,8 @@ fn finite_or_null(v: f64) -> serde_json::Value {
     }
 }
 
-fn describe(d: &Declaration, model: &Model, sensor: usize) -> String {
+/// The declaration line of `--summary`.
+pub fn describe(d: &Declaration, model: &Model, sensor: usize) -> String {
     let unit = &model.sensors[sensor].unit;
     let amplitude = d
         .amplitude

@@ -34,6 +34,9 @@ name = "d"
 name = "u"
 [[inputs]]
 name = "v"
+[detection]
+# The paper's per-sample path, which the direct computations below follow: no bias tracking.
+bias_time_constant_s = 0
 "#;
 
 fn config() -> Config {
@@ -79,7 +82,8 @@ fn settings() -> Settings {
     }
 }
 
-/// The direct path: every used sample through the core with `r = r₀ + a·w_i`.
+/// The direct path: every used sample through the core with `r = r₀ − b + a·w_i`, `b` the bias
+/// the monitor tracks on the fault-free flight.
 struct Direct {
     isolations: Vec<Option<aerofdi_core::Isolation>>,
     /// The sample's two best errors are within 1e-9 relative (a near-tie).
@@ -102,12 +106,19 @@ fn direct(model: &Model, flights: &[Flight], method: Method, i: usize, amplitude
         isolations: Vec::new(),
         near_tie: Vec::new(),
     };
+    // The bias the monitor tracks on the fault-free flight (zero without tracking).
+    let mut tracker_storage = buffers.monitor_storage();
+    let mut tracker = buffers
+        .monitor(Method::RbeTr, Activation::External, &mut tracker_storage)
+        .unwrap();
     for f in flights {
+        tracker.reset();
         for k in f.used_indices() {
             core.load(&mut frame0, f.x_row(k), f.u_row(k)).unwrap();
             for (j, rj) in r.iter_mut().enumerate() {
-                *rj = frame0.residual()[j] + a * w[j * n + i];
+                *rj = frame0.residual()[j] - tracker.bias()[j] + a * w[j * n + i];
             }
+            tracker.step(f.x_row(k), f.u_row(k)).unwrap();
             core.load_residual(&mut frame, &r).unwrap();
             let iso = core.isolate(method, &frame, &mut errors).unwrap();
             let mut sorted = errors.clone();
@@ -264,7 +275,6 @@ fn the_online_delay_matches_the_cores_monitor() {
     assert_eq!(onsets.len(), 4);
     let window = ev.window_samples;
     assert_eq!(window, 20);
-    let threshold = model.bayes.threshold;
     let mut checked = 0;
     for p in online {
         let i = p.sensor;
@@ -276,29 +286,26 @@ fn the_online_delay_matches_the_cores_monitor() {
                 .monitor(p.method, Activation::External, &mut storage)
                 .unwrap();
             monitor.trigger();
-            let mut beliefs = vec![0.0; model.n_x()];
             let mut x = vec![0.0; model.n_x()];
-            let mut delay = None;
-            let mut declared = None;
             for k in k0..k0 + window {
                 x.copy_from_slice(flights[0].x_row(k));
                 x[i] += p.amplitude;
                 let d = monitor.step(&x, flights[0].u_row(k)).unwrap();
-                monitor.beliefs(&mut beliefs).unwrap();
-                declared = d.declared.map(|d| d.sensor);
-                if beliefs[i] >= threshold {
-                    delay = Some(flights[0].time[k] - t0);
+                // Scored by the first declaration: isolated + wrong <= onsets.
+                if let Some(dec) = d.events.declared {
+                    if dec.sensor == i {
+                        isolated += 1;
+                        delay_sum += flights[0].time[k] - t0;
+                    } else {
+                        wrong += 1;
+                    }
                     break;
                 }
             }
-            if let Some(dl) = delay {
-                isolated += 1;
-                delay_sum += dl;
-            }
-            wrong += usize::from(declared.is_some_and(|j| j != i));
         }
         assert_eq!(p.onsets, onsets.len());
         assert_eq!((p.isolated, p.wrong), (isolated, wrong), "{p:?}");
+        assert!(p.isolated + p.wrong <= p.onsets);
         assert!((p.delay_sum - delay_sum).abs() < 1e-9, "{p:?} {delay_sum}");
         checked += 1;
     }
@@ -315,6 +322,86 @@ fn the_online_delay_matches_the_cores_monitor() {
                     .unwrap()
                     .max_fault)
             .all(|p| p.isolated_percent() == 100.0)
+    );
+    let csv = ev.online_csv().unwrap();
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        let (isolated, wrong): (f64, f64) = (cells[4].parse().unwrap(), cells[5].parse().unwrap());
+        assert!(isolated + wrong <= 100.0 + 1e-9, "{line}");
+    }
+}
+
+/// The end-to-end counts equal an uninterrupted run of the core's monitor per onset: from the
+/// start of the flight, with the fault added from the onset on, scored by its first declaration.
+#[test]
+fn endtoend_counts_equal_a_per_onset_run_of_the_monitor() {
+    let text = CONFIG.replace(
+        "bias_time_constant_s = 0",
+        "bias_time_constant_s = 5\naverage_s = 0.3\nclear_s = 1",
+    );
+    let config = Config::parse(&text, Path::new("tracked.toml")).unwrap();
+    let model = aerofdi::fit(&config, &[flight(3000, 1)], &[flight(2000, 2)]).unwrap();
+    let flights = [flight(500, 17)];
+    let s = Settings {
+        amplitudes: 6,
+        ..settings()
+    };
+    let ev = evaluate::evaluate(&model, &flights, &s, &|_| {}).unwrap();
+    let points = ev.endtoend.as_ref().unwrap();
+    let buffers = ModelBuffers::new(&model);
+    let onsets = &ev.flights[0].onset_times;
+    let window = ev.window_samples;
+    let f = &flights[0];
+    let mut declared_somewhere = 0;
+    for p in points {
+        let i = p.sensor;
+        let (mut correct, mut wrong, mut missed, mut delay_sum) = (0, 0, 0, 0.0);
+        for &t0 in onsets {
+            let k0 = f.time.iter().position(|&t| t == t0).unwrap();
+            let mut storage = buffers.monitor_storage();
+            let mut monitor = buffers
+                .monitor(p.method, Activation::Detector, &mut storage)
+                .unwrap();
+            let mut x = vec![0.0; model.n_x()];
+            let mut outcome = None;
+            for k in 0..k0 + window {
+                x.copy_from_slice(f.x_row(k));
+                if k >= k0 {
+                    x[i] += p.amplitude;
+                }
+                let d = monitor.step(&x, f.u_row(k)).unwrap();
+                if k >= k0
+                    && let Some(dec) = d.events.declared
+                {
+                    outcome = Some((dec.sensor, f.time[k] - t0));
+                    break;
+                }
+            }
+            match outcome {
+                Some((j, delay)) if j == i => {
+                    correct += 1;
+                    delay_sum += delay;
+                }
+                Some(_) => wrong += 1,
+                None => missed += 1,
+            }
+        }
+        assert_eq!(
+            (p.onsets, p.correct, p.wrong, p.missed),
+            (onsets.len(), correct, wrong, missed),
+            "{p:?}"
+        );
+        assert!((p.delay_sum - delay_sum).abs() < 1e-9, "{p:?}");
+        declared_somewhere += p.correct;
+    }
+    assert!(declared_somewhere > 0, "the faults are declared");
+    // The false alarms are counted on the clean flight.
+    let alarms = ev.false_alarms.as_ref().unwrap();
+    assert_eq!(alarms.len(), 4);
+    assert!(
+        alarms
+            .iter()
+            .all(|a| (a.flight_hours - 500.0 * 0.1 / 3600.0).abs() < 1e-12)
     );
 }
 
@@ -348,7 +435,9 @@ fn onsets_lie_in_contiguous_used_runs_with_a_full_window() {
     let res = FlightResiduals {
         time: vec![0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 0.8],
         row: vec![0, 1, 2, 5, 6, 7, 8],
+        starts: vec![true, false, false, false, false, false, false],
         r0: vec![0.0; 7 * 4],
+        raw: vec![0.0; 7 * 4],
     };
     assert_eq!(res.valid_onsets(3), vec![0, 3, 4]);
     assert_eq!(res.valid_onsets(5), Vec::<usize>::new());

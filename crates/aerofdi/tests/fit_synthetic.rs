@@ -142,9 +142,10 @@ fn read_error(json: &str) -> String {
 #[test]
 fn another_version_or_format_is_refused_clearly() {
     let json = model().to_json().unwrap();
-    let msg = read_error(&json.replace("\"version\": 1", "\"version\": 2"));
+    // Version 1 (before the directional detector) must be refitted.
+    let msg = read_error(&json.replace("\"version\": 2", "\"version\": 1"));
     assert!(
-        msg.contains("bad.json") && msg.contains("version 2 is not supported"),
+        msg.contains("bad.json") && msg.contains("version 1 is not supported"),
         "{msg}"
     );
     let msg = read_error(&json.replace("\"aerofdi-model\"", "\"other\""));

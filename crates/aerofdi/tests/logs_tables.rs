@@ -17,6 +17,9 @@ fn without_paths(mut m: Model) -> Model {
     {
         f.path = PathBuf::new();
     }
+    for f in &mut m.detection.calibration_flights {
+        f.path = PathBuf::new();
+    }
     m
 }
 

@@ -66,14 +66,7 @@ fn finish(out: &Path, model: &Path, validation: &[PathBuf], total: Instant) -> a
         model: model.to_path_buf(),
         flights: validation.to_vec(),
         out: report.clone(),
-        sensors: Vec::new(),
-        amplitudes: 50,
-        onsets: 10,
-        window_s: 10.0,
-        skip_online: false,
-        max_fault: Vec::new(),
-        trace_method: "rbe-pr".into(),
-        no_timing: false,
+        campaign: evaluate::CampaignArgs::default(),
     })?;
     done(started);
     println!(

@@ -17,19 +17,26 @@ pub struct Args {
     /// Output directory (CSV files, SVG figures, report.html).
     #[arg(long)]
     pub out: PathBuf,
+    #[command(flatten)]
+    pub campaign: CampaignArgs,
+}
+
+/// The campaign options shared by `evaluate` and `crossval`.
+#[derive(clap::Args)]
+pub struct CampaignArgs {
     /// Faulty sensors, comma-separated; default: every sensor with a max_fault.
     #[arg(long, value_delimiter = ',')]
     pub sensors: Vec<String>,
     /// Fault amplitudes per sensor: linspace(-A_M, A_M, N).
     #[arg(long, default_value_t = 50)]
     pub amplitudes: usize,
-    /// Fault onsets per evaluation flight (online campaign).
+    /// Fault onsets per evaluation flight (online and end-to-end campaigns).
     #[arg(long, default_value_t = 10)]
     pub onsets: usize,
     /// Observation window after an onset, seconds.
     #[arg(long, default_value_t = 10.0)]
     pub window_s: f64,
-    /// Skip the online campaign and the belief traces.
+    /// Skip the online and end-to-end campaigns, the false alarms and the belief traces.
     #[arg(long)]
     pub skip_online: bool,
     /// A_M of a sensor, `name=value` in its unit (overrides the model's max_fault).
@@ -43,33 +50,55 @@ pub struct Args {
     pub no_timing: bool,
 }
 
+impl Default for CampaignArgs {
+    fn default() -> Self {
+        CampaignArgs {
+            sensors: Vec::new(),
+            amplitudes: 50,
+            onsets: 10,
+            window_s: 10.0,
+            skip_online: false,
+            max_fault: Vec::new(),
+            trace_method: "rbe-pr".into(),
+            no_timing: false,
+        }
+    }
+}
+
+impl CampaignArgs {
+    /// The library's campaign settings.
+    pub fn settings(&self) -> anyhow::Result<aerofdi::evaluate::Settings> {
+        let mut max_fault = Vec::new();
+        for item in &self.max_fault {
+            let Some((name, value)) = item.split_once('=') else {
+                bail!("--max-fault `{item}`: expected name=value");
+            };
+            let value: f64 = value
+                .trim()
+                .parse()
+                .with_context(|| format!("--max-fault `{item}`: `{value}` is not a number"))?;
+            max_fault.push((name.trim().to_string(), value));
+        }
+        let trace_method: aerofdi_core::Method = self
+            .trace_method
+            .parse()
+            .with_context(|| format!("--trace-method `{}`", self.trace_method))?;
+        Ok(aerofdi::evaluate::Settings {
+            sensors: self.sensors.clone(),
+            max_fault,
+            amplitudes: self.amplitudes,
+            onsets: self.onsets,
+            window_s: self.window_s,
+            online: !self.skip_online,
+            trace_method,
+            measure_time: !self.no_timing,
+        })
+    }
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
     let model = aerofdi::Model::read(&args.model)?;
-    let mut max_fault = Vec::new();
-    for item in &args.max_fault {
-        let Some((name, value)) = item.split_once('=') else {
-            bail!("--max-fault `{item}`: expected name=value");
-        };
-        let value: f64 = value
-            .trim()
-            .parse()
-            .with_context(|| format!("--max-fault `{item}`: `{value}` is not a number"))?;
-        max_fault.push((name.trim().to_string(), value));
-    }
-    let trace_method: aerofdi_core::Method = args
-        .trace_method
-        .parse()
-        .with_context(|| format!("--trace-method `{}`", args.trace_method))?;
-    let settings = aerofdi::evaluate::Settings {
-        sensors: args.sensors.clone(),
-        max_fault,
-        amplitudes: args.amplitudes,
-        onsets: args.onsets,
-        window_s: args.window_s,
-        online: !args.skip_online,
-        trace_method,
-        measure_time: !args.no_timing,
-    };
+    let settings = args.campaign.settings()?;
     let loading = Instant::now();
     let flights = aerofdi::evaluate::read_flights(&model, &args.flights)?;
     let load_s = loading.elapsed().as_secs_f64();
@@ -102,15 +131,61 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     );
     if let Some(t) = &evaluation.timings {
         println!(
-            "projections {:.3} s, offline campaign {:.3} s{}",
+            "projections {:.3} s, offline campaign {:.3} s{}{}",
             t.projections_s,
             t.offline_s,
             t.online_s
-                .map_or(String::new(), |s| format!(", online campaign {s:.3} s"))
+                .map_or(String::new(), |s| format!(", online campaign {s:.3} s")),
+            t.endtoend_s
+                .map_or(String::new(), |s| format!(", end-to-end campaign {s:.3} s"))
         );
     }
+    print_endtoend(&evaluation);
     println!("campaigns and report in {total_s:.3} s");
     println!("wrote {} files in {}", files.len(), args.out.display());
     println!("report: {}", args.out.join("report.html").display());
     Ok(())
+}
+
+/// The end-to-end results at ±A_M and the false alarms, one line per sensor and method.
+pub fn print_endtoend(evaluation: &aerofdi::evaluate::Evaluation) {
+    let (Some(points), Some(alarms)) = (&evaluation.endtoend, &evaluation.false_alarms) else {
+        return;
+    };
+    println!("end-to-end at -A_M / +A_M (correct first declarations, mean delay):");
+    for fault in &evaluation.faults {
+        for alarm in alarms {
+            let at = |a: f64| {
+                points
+                    .iter()
+                    .find(|p| {
+                        p.method == alarm.method && p.sensor == fault.sensor && p.amplitude == a
+                    })
+                    .map_or("-".to_string(), |p| {
+                        format!(
+                            "{:5.1} % ({})",
+                            p.correct_percent(),
+                            p.mean_delay_s().map_or("-".into(), |d| format!("{d:.2} s"))
+                        )
+                    })
+            };
+            println!(
+                "  {:<16} {:<8} {} / {}",
+                fault.name,
+                alarm.method.as_str(),
+                at(-fault.max_fault),
+                at(fault.max_fault)
+            );
+        }
+    }
+    for alarm in alarms {
+        println!(
+            "  false alarms {:<8} {:.2} h: {} detections, {} declarations ({:.2} per hour)",
+            alarm.method.as_str(),
+            alarm.flight_hours,
+            alarm.detections,
+            alarm.declarations,
+            alarm.declarations_per_hour()
+        );
+    }
 }

@@ -1,6 +1,7 @@
 //! One module per subcommand.
 
 pub mod convert;
+pub mod crossval;
 pub mod demo;
 pub mod evaluate;
 pub mod fit;

@@ -3,7 +3,7 @@
 use std::io::BufReader;
 use std::path::PathBuf;
 
-use aerofdi::stream::{Output, StreamSettings, monitor_csv};
+use aerofdi::stream::{Output, StreamSettings, monitor_csv, monitor_file, reads_whole};
 use aerofdi_core::Method;
 
 #[derive(clap::Args)]
@@ -14,10 +14,12 @@ pub struct Args {
     /// Isolation method whose beliefs decide: maha-pr, maha-tr, rbe-pr or rbe-tr.
     #[arg(long, default_value = "rbe-tr", value_parser = parse_method)]
     pub method: Method,
-    /// CSV flight log, or `-` for standard input (read row by row).
+    /// Flight: CSV (read row by row), or `-` for CSV on standard input; ULog (.ulg), DataFlash
+    /// (.bin) and Parquet files are read whole through the model's configuration.
     #[arg(long, default_value = "-")]
     pub input: PathBuf,
-    /// Print only declarations (time, sensor, amplitude, delay since detection).
+    /// Print only events: detections, declarations (time, sensor, amplitude, delay since
+    /// detection) and clears, and a closing count.
     #[arg(long)]
     pub summary: bool,
     /// Start the Bayesian bank at this time (ideal detection, as in the paper) instead of at the
@@ -45,11 +47,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let stdout = std::io::stdout().lock();
     if args.input.as_os_str() == "-" {
         let stdin = std::io::stdin().lock();
-        monitor_csv(&model, settings, stdin, stdout, "<stdin>".as_ref())?;
+        monitor_csv(
+            &model,
+            &args.model,
+            settings,
+            stdin,
+            stdout,
+            "<stdin>".as_ref(),
+        )?;
+    } else if reads_whole(&model, &args.input)? {
+        monitor_file(&model, &args.model, settings, &args.input, stdout)?;
     } else {
         let file = std::fs::File::open(&args.input)
             .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
-        monitor_csv(&model, settings, BufReader::new(file), stdout, &args.input)?;
+        monitor_csv(
+            &model,
+            &args.model,
+            settings,
+            BufReader::new(file),
+            stdout,
+            &args.input,
+        )?;
     }
     Ok(())
 }

@@ -69,12 +69,16 @@ fn transformed_both(
     frame: &Frame<'_>,
     maha_errors: &mut [f64],
     rbe_errors: &mut [f64],
+    projections: Option<&mut [f64]>,
 ) -> Option<usize> {
     let rho_norm2 = frame.rho_norm2;
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
         return None;
     }
     let sensor = best_projection(model.wrho_bar, frame.transformed(), Some(&mut *maha_errors));
+    if let Some(out) = projections {
+        out.copy_from_slice(maha_errors);
+    }
     let inv_norm = 1.0 / libm::sqrt(rho_norm2);
     for (m, r) in maha_errors.iter_mut().zip(rbe_errors.iter_mut()) {
         let t = *m;
@@ -115,14 +119,29 @@ impl Model<'_> {
         frame: &Frame<'_>,
         errors: &mut [f64],
     ) -> Result<[Option<Isolation>; 4], Error> {
+        self.isolate_all_projecting(frame, errors, None)
+    }
+
+    /// [`Model::isolate_all`], also writing the whitened projections `t_j = w̄_ρjᵀ ρ` (n) that
+    /// Maha-Tr and RBE-Tr share into `projections` (left untouched when `‖ρ‖` is zero or not
+    /// finite): the directional detector's input at no extra cost.
+    pub(crate) fn isolate_all_projecting(
+        &self,
+        frame: &Frame<'_>,
+        errors: &mut [f64],
+        projections: Option<&mut [f64]>,
+    ) -> Result<[Option<Isolation>; 4], Error> {
         self.check_frame(frame)?;
         let n = self.n;
         check_len("errors", errors, 4 * n)?;
+        if let Some(p) = projections.as_deref() {
+            check_len("projections", p, n)?;
+        }
         let (maha_pr, rest) = errors.split_at_mut(n);
         let (maha_tr, rest) = rest.split_at_mut(n);
         let (rbe_pr, rbe_tr) = rest.split_at_mut(n);
         let sensors = if frame.validity == Validity::Finite {
-            let tr = transformed_both(self, frame, maha_tr, rbe_tr);
+            let tr = transformed_both(self, frame, maha_tr, rbe_tr, projections);
             [
                 maha::primary(self, frame, Some(&mut *maha_pr)),
                 tr,

@@ -13,6 +13,7 @@
 //! bit for bit (parallel partial sums are added in a fixed order), except the measured times,
 //! which are only taken when [`Settings::measure_time`] is set.
 
+pub mod endtoend;
 pub mod fast;
 pub mod offline;
 pub mod online;
@@ -23,13 +24,14 @@ use std::time::Instant;
 
 use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
 
+use self::endtoend::{EndToEndPoint, FalseAlarms};
 use self::fast::Projector;
 use self::offline::OfflinePoint;
 use self::online::{FlightResiduals, OnlinePoint, Runner, Trace};
 use crate::data::Flight;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::online::{ModelBuffers, core_error};
+use crate::online::{ModelBuffers, SEGMENT_GAP_S, Segments, core_error};
 
 /// What to inject and how to observe it.
 #[derive(Debug, Clone, PartialEq)]
@@ -44,7 +46,8 @@ pub struct Settings {
     pub onsets: usize,
     /// Observation window after an onset, seconds (§9: 10 s).
     pub window_s: f64,
-    /// Run the online campaign (and the traces).
+    /// Run the online campaigns: the paper's ideal detection, the end-to-end monitor and its
+    /// false alarms (and the traces).
     pub online: bool,
     /// Method of the belief traces (Fig. 10–12: RBE-Pr).
     pub trace_method: Method,
@@ -111,8 +114,10 @@ pub struct Timings {
     pub projections_s: f64,
     /// The offline campaign on them, seconds.
     pub offline_s: f64,
-    /// The online campaign, seconds.
+    /// The online campaign (ideal detection), seconds.
     pub online_s: Option<f64>,
+    /// The end-to-end campaign and the false alarms, seconds.
+    pub endtoend_s: Option<f64>,
     /// Per method (in [`Method::ALL`] order): load + isolate + bank update of one raw sample by
     /// the core, nanoseconds (the best of three passes over the evaluation samples).
     pub per_sample_ns: [f64; 4],
@@ -130,8 +135,12 @@ pub struct Evaluation {
     pub sample_time: f64,
     /// Offline points, ordered sensor, amplitude, method.
     pub offline: Vec<OfflinePoint>,
-    /// Online points, ordered method, sensor, amplitude; `None` when skipped.
+    /// Online points (ideal detection), ordered method, sensor, amplitude; `None` when skipped.
     pub online: Option<Vec<OnlinePoint>>,
+    /// End-to-end points (the model's own detector), ordered method, sensor, amplitude.
+    pub endtoend: Option<Vec<EndToEndPoint>>,
+    /// The end-to-end monitor's false alarms on the fault-free evaluation flights, per method.
+    pub false_alarms: Option<Vec<FalseAlarms>>,
     /// Belief traces (the first flight with a valid onset), ordered sensor, amplitude (as
     /// [`Fault::trace_amplitudes`]).
     pub traces: Vec<Trace>,
@@ -264,25 +273,53 @@ pub fn evaluate(
     let mut frame_buf = vec![0.0; Frame::len(n, m)];
     let mut frame = Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
     let mut residuals = Vec::with_capacity(flights.len());
+    // The bias the monitor tracks on each fault-free flight: a monitor that never starts a bank,
+    // so only its detector's alarms freeze the tracker.
+    let mut tracker_storage = buffers.monitor_storage();
+    let mut tracker = buffers.monitor(
+        Method::RbeTr,
+        aerofdi_core::Activation::External,
+        &mut tracker_storage,
+    )?;
     for f in flights {
         let mut res = FlightResiduals {
             time: Vec::with_capacity(f.used_rows()),
             row: Vec::with_capacity(f.used_rows()),
+            starts: Vec::with_capacity(f.used_rows()),
             r0: Vec::with_capacity(f.used_rows() * n),
+            raw: Vec::with_capacity(f.used_rows() * n),
         };
+        tracker.reset();
+        let mut segments = Segments::new(SEGMENT_GAP_S);
         for k in f.used_indices() {
+            let starts = segments.starts(f.time[k]);
+            if starts {
+                tracker.new_segment();
+            }
             // A non-finite sample leaves an unusable frame: keep it as NaN, never isolated.
             let valid = core
                 .load(&mut frame, f.x_row(k), f.u_row(k))
                 .map_err(core_error)?;
             let start = res.r0.len();
-            res.r0.extend_from_slice(frame.residual());
+            res.raw.extend_from_slice(frame.residual());
+            res.r0.extend(
+                frame
+                    .residual()
+                    .iter()
+                    .zip(tracker.bias())
+                    .map(|(r, b)| r - b),
+            );
             if valid != aerofdi_core::Validity::Finite {
                 res.r0[start..].fill(f64::NAN);
+                res.raw[start..].fill(f64::NAN);
             }
+            tracker
+                .step_residual(&res.raw[start..])
+                .map_err(core_error)?;
             projections.push(&projector, &res.r0[start..])?;
             res.time.push(f.time[k]);
             res.row.push(k);
+            res.starts.push(starts);
         }
         residuals.push(res);
     }
@@ -323,6 +360,7 @@ pub fn evaluate(
         })
         .collect();
     let (mut online, mut online_s, mut traces) = (None, None, Vec::new());
+    let (mut endtoend, mut false_alarms, mut endtoend_s) = (None, None, None);
     if settings.online {
         progress("online campaign");
         let started = Instant::now();
@@ -340,6 +378,22 @@ pub fn evaluate(
         }
         online = Some(runner.campaign(&with_onsets, &fault_list, window)?);
         online_s = Some(started.elapsed().as_secs_f64());
+
+        progress("end-to-end campaign");
+        let started = Instant::now();
+        let std_x: Vec<f64> = model.sensors.iter().map(|s| s.std).collect();
+        let (points, alarms) = endtoend::campaign(
+            &buffers,
+            &w,
+            &std_x,
+            &with_onsets,
+            &fault_list,
+            window,
+            model.sample_time,
+        )?;
+        endtoend = Some(points);
+        false_alarms = Some(alarms);
+        endtoend_s = Some(started.elapsed().as_secs_f64());
 
         progress("belief traces");
         // The first flight with a full window: Fig. 10–12 use one flight's mid-point.
@@ -375,6 +429,7 @@ pub fn evaluate(
             projections_s,
             offline_s,
             online_s,
+            endtoend_s,
             per_sample_ns,
         })
     } else {
@@ -389,6 +444,8 @@ pub fn evaluate(
         sample_time: model.sample_time,
         offline,
         online,
+        endtoend,
+        false_alarms,
         traces,
         storage: (
             aerofdi_core::Model::storage_len(n, m),
@@ -503,6 +560,51 @@ impl Evaluation {
         Some(out)
     }
 
+    /// `endtoend.csv`: `method,sensor,amplitude,onsets,correct_percent,wrong_percent,
+    /// missed_percent,mean_detection_delay_s,mean_delay_s` (delays empty when none).
+    pub fn endtoend_csv(&self) -> Option<String> {
+        let points = self.endtoend.as_ref()?;
+        let mut out = String::from(
+            "method,sensor,amplitude,onsets,correct_percent,wrong_percent,missed_percent,\
+             mean_detection_delay_s,mean_delay_s\n",
+        );
+        for p in points {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{},{},{},{},{}",
+                p.method,
+                self.sensor_name(p.sensor),
+                num(p.amplitude),
+                p.onsets,
+                num(p.correct_percent()),
+                num(p.wrong_percent()),
+                num(p.missed_percent()),
+                opt(p.mean_detection_delay_s()),
+                opt(p.mean_delay_s())
+            );
+        }
+        Some(out)
+    }
+
+    /// `false_alarms.csv`: `method,flight_hours,detections,declarations,declarations_per_hour`.
+    pub fn false_alarms_csv(&self) -> Option<String> {
+        let rows = self.false_alarms.as_ref()?;
+        let mut out =
+            String::from("method,flight_hours,detections,declarations,declarations_per_hour\n");
+        for r in rows {
+            let _ = writeln!(
+                out,
+                "{},{},{},{},{}",
+                r.method,
+                num(r.flight_hours),
+                r.detections,
+                r.declarations,
+                num(r.declarations_per_hour())
+            );
+        }
+        Some(out)
+    }
+
     /// `traces.csv`: `method,sensor,amplitude,onset_time_s,time_s,belief` (time since the onset).
     pub fn traces_csv(&self) -> String {
         let mut out = String::from("method,sensor,amplitude,onset_time_s,time_s,belief\n");
@@ -586,6 +688,8 @@ impl Evaluation {
         let mut files = vec![
             ("offline.csv", Some(self.offline_csv())),
             ("online.csv", self.online_csv()),
+            ("endtoend.csv", self.endtoend_csv()),
+            ("false_alarms.csv", self.false_alarms_csv()),
             ("min_amplitude.csv", Some(self.min_amplitude_csv(80.0))),
             ("table1.csv", Some(self.table1_csv())),
         ];

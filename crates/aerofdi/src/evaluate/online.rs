@@ -12,12 +12,17 @@
 //! `window` samples (the onset included), all used and consecutive rows: one contiguous run of
 //! used samples. The `count` onsets of a flight are equally spaced over its valid onsets (the
 //! `(2k+1)/(2·count)` quantiles of their list, so distinct whenever there are at least `count`).
-//! **Delay.** `t(k) − t(k_f)` of the first window sample `k` after whose update the faulty
-//! sensor's belief is at or above the threshold; the onset itself is the bank's first update, so
-//! a delay of 0 s means it was declared on the onset sample. Onsets where it never gets there are
-//! "not isolated" and left out of the mean (the paper sets them to "a very large value").
-//! **Wrong isolation.** The bank declared another sensor (the first to reach the threshold, core
-//! rules) before or on the sample the faulty one reached it, or within the window if it never did.
+//! **Scoring** by the bank's first declaration (core rules: the first sensor whose belief
+//! reaches the threshold) within the window: *isolated* when it is the faulty sensor, *wrong*
+//! when it is another, so isolated + wrong ≤ 100 %. **Delay.** `t(k) − t(k_f)` of the sample `k`
+//! on which the faulty sensor was declared; the onset itself is the bank's first update, so a
+//! delay of 0 s means it was declared on the onset sample. Onsets where nothing is declared are
+//! "not isolated" and left out of the mean (the paper sets them to "a very large value"). The
+//! paper's eq 50 looks at the faulty sensor's belief alone, which a wrong declaration can
+//! precede; here such an onset counts as wrong, never as isolated.
+//!
+//! The residuals are the fault-free flight's minus the bias the monitor tracks on it up to the
+//! onset, then frozen (the bank runs), as the online monitor's isolators see them.
 
 use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
 use rayon::prelude::*;
@@ -33,11 +38,22 @@ pub struct FlightResiduals {
     pub time: Vec<f64>,
     /// Row of each used sample in the flight.
     pub row: Vec<usize>,
-    /// `r₀`, row-major `used × n`.
+    /// Whether each used sample begins a segment (after a gap, see `online::Segments`).
+    pub starts: Vec<bool>,
+    /// `r₀ − b`, row-major `used × n`: the residual minus the monitor's tracked bias on the
+    /// fault-free flight, what its isolators see (NaN rows for unusable samples).
     pub r0: Vec<f64>,
+    /// `r₀` itself, row-major `used × n`, what the monitor takes in.
+    pub raw: Vec<f64>,
 }
 
 impl FlightResiduals {
+    /// The raw residual of used sample `s`.
+    pub fn raw_row(&self, s: usize) -> &[f64] {
+        let n = self.raw.len() / self.len().max(1);
+        &self.raw[s * n..(s + 1) * n]
+    }
+
     /// Number of used samples.
     pub fn len(&self) -> usize {
         self.row.len()
@@ -150,10 +166,11 @@ pub struct Runner<'a> {
     threshold: f64,
 }
 
-/// The outcome of one bank run over a window.
+/// The outcome of one bank run over a window, by the bank's first declaration.
 struct Run {
-    /// Delay of the faulty sensor's declaration, seconds.
+    /// Delay of the declaration, seconds, when it is the faulty sensor.
     delay: Option<f64>,
+    /// The first declaration is another sensor.
     wrong: bool,
 }
 
@@ -202,11 +219,15 @@ impl<'a> Runner<'a> {
         amplitude: f64,
         onset: usize,
         window: usize,
-        stop_when_isolated: bool,
+        stop_when_declared: bool,
         mut each: impl FnMut(f64, f64),
     ) -> Result<Run> {
         let n = self.n;
-        if sensor >= n || onset + window > flight.len() || flight.r0.len() != flight.len() * n {
+        if sensor >= n
+            || onset + window > flight.len()
+            || flight.r0.len() != flight.len() * n
+            || flight.raw.len() != flight.len() * n
+        {
             return Err(Error::Evaluate(format!(
                 "a window of {window} samples from used sample {onset} of {} on sensor {sensor}",
                 flight.len()
@@ -225,10 +246,13 @@ impl<'a> Runner<'a> {
         };
         let mut frame = Frame::new(n, self.m, &mut buf.frame).map_err(core_error)?;
         let mut bank = BeliefBank::new(&mut buf.bank, alpha, self.threshold).map_err(core_error)?;
-        let mut delay = None;
+        let (mut delay, mut wrong) = (None, false);
         for s in onset..onset + window {
+            // The bias tracked up to the onset, b = r₀ − (r₀ − b), then frozen as the bank
+            // runs, exactly as in the monitor.
             for (k, r) in buf.r.iter_mut().enumerate() {
-                *r = flight.r0[s * n + k] + a * self.w[k * n + sensor];
+                let bias = flight.raw[onset * n + k] - flight.r0[onset * n + k];
+                *r = flight.raw[s * n + k] - bias + a * self.w[k * n + sensor];
             }
             self.core
                 .load_residual(&mut frame, &buf.r)
@@ -244,14 +268,17 @@ impl<'a> Runner<'a> {
             let belief = bank.belief(sensor).unwrap_or(f64::NAN);
             let t = flight.time[s] - flight.time[onset];
             each(t, belief);
-            if delay.is_none() && belief >= self.threshold {
-                delay = Some(t);
-                if stop_when_isolated {
+            if delay.is_none() && !wrong {
+                match bank.declared() {
+                    Some(j) if j == sensor => delay = Some(t),
+                    Some(_) => wrong = true,
+                    None => {}
+                }
+                if stop_when_declared && (delay.is_some() || wrong) {
                     break;
                 }
             }
         }
-        let wrong = bank.declared().is_some_and(|j| j != sensor);
         Ok(Run { delay, wrong })
     }
 

@@ -1,129 +1,263 @@
-//! Fault-free calibration measured on the training flights with the core's own per-sample code:
-//! the mean distances that scale the Bayesian bank's inputs for the distance methods (§5.2.1)
-//! and the detector threshold on ‖ρ‖² for the configured false-alarm rate.
+//! Fault-free calibration of the online monitor, measured with the core's own `Monitor` on the
+//! calibration flights: the training flights *and* the validation flights, which the regression
+//! has not seen and so show how an unseen flight looks (biased, wider residuals).
 //!
-//! The detector alarms when M of the last N statistics exceed the threshold, i.e. when the M-th
-//! largest of the window does. The threshold is therefore the upper quantile, at the false-alarm
-//! rate, of that M-th largest value over the training samples: exactly the configured share of
-//! fault-free training samples raise the alarm, whatever the tails of ‖ρ‖² look like.
+//! 1. With the detector off, the bias-tracked residuals give the mean fault-free distances that
+//!    scale the Bayesian bank's inputs for the distance methods (§5.2.1) and the series of the
+//!    fast and slow directional averages `|m_i|`, `|M_i|` (of `‖ρ'‖²` for the norm statistic).
+//! 2. The budget of `false_alarms_per_hour` × calibration hours alarm episodes is shared equally
+//!    by the series (each direction, each average): each threshold is the smallest value that
+//!    its series crosses upwards at most its share of times (rounded down, so usually 0: just
+//!    above the largest fault-free value seen). A common factor over the directions would let the
+//!    heaviest-tailed direction (a manoeuvre its model misses) set every threshold.
+//! 3. Every threshold is multiplied by `threshold_margin`, so that a rougher flight than any
+//!    calibration flight does not fire the detector constantly, and the final monitor of each
+//!    method is run on every calibration flight; its alarms and declarations are recorded in
+//!    the model.
 
-use aerofdi_core::{Frame, Method};
+use aerofdi_core::{Activation, Method, Monitor};
+use rayon::prelude::*;
 
+use crate::config::DetectionStatistic;
 use crate::data::Flight;
 use crate::error::{Error, Result};
-use crate::model::Model;
-use crate::online::ModelBuffers;
+use crate::model::{FalseAlarmRecord, Model};
+use crate::online::{ModelBuffers, core_error, replay};
 
-/// Fills `model.calibration` and `model.detection.threshold` from the training flights.
-pub fn calibrate(model: &mut Model, train: &[Flight]) -> Result<()> {
-    let (n, m) = (model.n_x(), model.n_u());
-    let buffers = ModelBuffers::new(model);
-    let mut storage = buffers.model_storage();
-    let core = buffers.prepare(&mut storage)?;
-    let mut frame_buf = vec![0.0; Frame::len(n, m)];
-    let mut frame = Frame::new(n, m, &mut frame_buf).map_err(crate::online::core_error)?;
-    let mut errors = vec![0.0; n];
-    let mut sum_pr = vec![0.0; n];
-    let mut sum_tr = vec![0.0; n];
-    let mut count = 0usize;
-    let (persistence, window) = (model.detection.persistence_m, model.detection.persistence_n);
-    let mut persistent = Vec::new();
-    for f in train {
-        let mut recent: Vec<f64> = Vec::with_capacity(window);
-        let mut sorted: Vec<f64> = Vec::with_capacity(window);
-        for k in f.used_indices() {
-            core.load(&mut frame, f.x_row(k), f.u_row(k))
-                .map_err(crate::online::core_error)?;
-            if recent.len() == window {
-                recent.remove(0);
-            }
-            recent.push(frame.statistic());
-            persistent.push(mth_largest(&recent, persistence, &mut sorted));
-            let pr = core.isolate(Method::MahaPr, &frame, &mut errors);
-            if !matches!(pr, Ok(Some(_))) {
-                continue;
-            }
-            sum_pr.iter_mut().zip(&errors).for_each(|(s, e)| *s += e);
-            let tr = core.isolate(Method::MahaTr, &frame, &mut errors);
-            if !matches!(tr, Ok(Some(_))) {
-                sum_pr.iter_mut().zip(&errors).for_each(|(s, e)| *s -= e);
-                continue;
-            }
-            sum_tr.iter_mut().zip(&errors).for_each(|(s, e)| *s += e);
-            count += 1;
-        }
-    }
+/// Fills `model.calibration` and `model.detection` from the fault-free flights.
+pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Result<()> {
+    let flights: Vec<(&Flight, &str)> = train
+        .iter()
+        .map(|f| (f, "training"))
+        .chain(validate.iter().map(|f| (f, "validation")))
+        .collect();
+    let n = model.n_x();
+    let settings = &model.config.detection;
+    let directional = settings.statistic == DetectionStatistic::Directional;
+    let slow = settings.slow_average_s > 0.0;
+
+    // 1. Detector off (thresholds that nothing reaches), placeholder distances.
+    let ones = vec![1.0; n];
+    model.calibration.mean_distance_maha_pr = ones.clone();
+    model.calibration.mean_distance_maha_tr = ones;
+    let never = vec![f64::INFINITY; n];
+    let open = ModelBuffers::new(model).with_thresholds(f64::MAX, &never, &never);
+    let fault_free = flights
+        .par_iter()
+        .map(|(f, _)| fault_free_statistics(&open, f, n))
+        .collect::<Result<Vec<_>>>()?;
+    let count: usize = fault_free.iter().map(|s| s.count).sum();
     if count == 0 {
         return Err(Error::Identify(
-            "no training sample has a usable residual to calibrate the distance methods".into(),
+            "no calibration sample has a usable residual to calibrate the monitor".into(),
         ));
     }
-    let mean = |sums: Vec<f64>| sums.into_iter().map(|s| s / count as f64).collect();
-    model.calibration.mean_distance_maha_pr = mean(sum_pr);
-    model.calibration.mean_distance_maha_tr = mean(sum_tr);
-    model.detection.threshold = upper_quantile(persistent, model.detection.false_alarm_rate);
+    let mean = |pick: fn(&FaultFree) -> &Vec<f64>| -> Vec<f64> {
+        (0..n)
+            .map(|i| fault_free.iter().map(|s| pick(s)[i]).sum::<f64>() / count as f64)
+            .collect()
+    };
+    model.calibration.mean_distance_maha_pr = mean(|s| &s.sum_maha_pr);
+    model.calibration.mean_distance_maha_tr = mean(|s| &s.sum_maha_tr);
+
+    // 2. Thresholds from each series' share of the alarm budget, then the margin.
+    let hours: f64 = flights
+        .iter()
+        .map(|(f, _)| f.used_rows() as f64 * model.sample_time / 3600.0)
+        .sum();
+    let budget = settings.false_alarms_per_hour * hours;
+    let series = if directional {
+        n * (1 + usize::from(slow))
+    } else {
+        1
+    };
+    let share = (budget / series as f64).floor() as usize;
+    let margin = settings.threshold_margin;
+    let threshold_of = |pick: &dyn Fn(&FaultFree) -> &[f64]| -> f64 {
+        let per_flight: Vec<&[f64]> = fault_free.iter().map(pick).collect();
+        margin * smallest_threshold(&per_flight, share)
+    };
+    let fast: Vec<f64> = (0..n).map(|i| threshold_of(&|s| &s.fast[i])).collect();
+    let slow_h: Vec<f64> = if slow {
+        (0..n).map(|i| threshold_of(&|s| &s.slow[i])).collect()
+    } else {
+        vec![1.0; n]
+    };
+    let threshold = if directional {
+        1.0
+    } else {
+        threshold_of(&|s| &s.norm)
+    };
+    model.detection.threshold = threshold;
+    model.detection.direction_thresholds = fast;
+    model.detection.slow_direction_thresholds = slow_h;
+
+    // 3. What the final monitor does on each calibration flight.
+    let buffers = ModelBuffers::new(model);
+    buffers.check_with_core().map_err(|e| {
+        Error::Identify(format!(
+            "the calibrated monitor is not usable ({e}): a fault-free statistic is zero or \
+             not finite on the calibration flights"
+        ))
+    })?;
+    model.detection.calibration_flights = flights
+        .par_iter()
+        .map(|(f, role)| {
+            let mut detections = 0;
+            let mut declarations = Vec::with_capacity(Method::ALL.len());
+            for method in Method::ALL {
+                let (alarms, declared) = count_alarms(&buffers, f, method)?;
+                if method == Method::RbeTr {
+                    detections = alarms;
+                }
+                declarations.push(declared);
+            }
+            Ok(FalseAlarmRecord {
+                path: f.path.clone(),
+                role: (*role).to_string(),
+                hours: f.used_rows() as f64 * model.sample_time / 3600.0,
+                detections,
+                declarations,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
     Ok(())
 }
 
-/// The `m`-th largest of `window` (−∞ while it holds fewer than `m` values: no alarm yet).
-fn mth_largest(window: &[f64], m: usize, sorted: &mut Vec<f64>) -> f64 {
-    if window.len() < m {
-        return f64::NEG_INFINITY;
+/// The smallest threshold `h > 0` that the series (one per flight) cross upwards (`v > h`
+/// after `v ≤ h`, or on a flight's first value) at most `allowed` times in total.
+fn smallest_threshold(series: &[&[f64]], allowed: usize) -> f64 {
+    let crossings = |h: f64| -> usize {
+        series
+            .iter()
+            .map(|s| {
+                let mut above = false;
+                s.iter()
+                    .filter(|&&v| {
+                        let up = v > h && !above;
+                        above = v > h;
+                        up
+                    })
+                    .count()
+            })
+            .sum()
+    };
+    let max = series
+        .iter()
+        .flat_map(|s| s.iter())
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max);
+    // Nothing is above the largest value: the answer is at most that.
+    let (mut lo, mut hi) = (0.0, max);
+    if allowed > 0 {
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if crossings(mid) <= allowed {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
     }
-    sorted.clear();
-    sorted.extend_from_slice(window);
-    sorted.sort_by(|a, b| b.total_cmp(a));
-    sorted[m - 1]
+    hi.max(f64::MIN_POSITIVE)
 }
 
-/// The smallest value that at most a share `rate` of `values` exceed.
-fn upper_quantile(mut values: Vec<f64>, rate: f64) -> f64 {
-    values.retain(|v| !v.is_nan());
-    if values.is_empty() {
-        return f64::NAN;
+/// Sums and series of one flight with the detector off.
+struct FaultFree {
+    count: usize,
+    sum_maha_pr: Vec<f64>,
+    sum_maha_tr: Vec<f64>,
+    /// `|m_i|` per sensor, over the usable samples.
+    fast: Vec<Vec<f64>>,
+    /// `|M_i|` per sensor.
+    slow: Vec<Vec<f64>>,
+    /// `‖ρ'‖²` over the usable samples.
+    norm: Vec<f64>,
+}
+
+fn fault_free_statistics(buffers: &ModelBuffers, flight: &Flight, n: usize) -> Result<FaultFree> {
+    let mut storage = buffers.monitor_storage();
+    let mut monitor = buffers.monitor(Method::RbeTr, Activation::External, &mut storage)?;
+    let mut out = FaultFree {
+        count: 0,
+        sum_maha_pr: vec![0.0; n],
+        sum_maha_tr: vec![0.0; n],
+        fast: vec![Vec::with_capacity(flight.used_rows()); n],
+        slow: vec![Vec::with_capacity(flight.used_rows()); n],
+        norm: Vec::with_capacity(flight.used_rows()),
+    };
+    let mut errors = vec![0.0; n];
+    let mut failure = None;
+    replay(&mut monitor, flight, |_, d, monitor| {
+        if d.skipped {
+            return;
+        }
+        let (core, frame) = (monitor.model(), monitor.frame());
+        for (i, (m, slow)) in monitor
+            .averages()
+            .iter()
+            .zip(monitor.slow_averages())
+            .enumerate()
+        {
+            out.fast[i].push(m.abs());
+            out.slow[i].push(slow.abs());
+        }
+        out.norm.push(frame.statistic());
+        let pr = core.isolate(Method::MahaPr, frame, &mut errors);
+        let pr_errors = errors.clone();
+        let tr = core.isolate(Method::MahaTr, frame, &mut errors);
+        match (pr, tr) {
+            (Ok(Some(_)), Ok(Some(_))) => {
+                out.count += 1;
+                out.sum_maha_pr
+                    .iter_mut()
+                    .zip(&pr_errors)
+                    .for_each(|(s, e)| *s += e);
+                out.sum_maha_tr
+                    .iter_mut()
+                    .zip(&errors)
+                    .for_each(|(s, e)| *s += e);
+            }
+            (Err(e), _) | (_, Err(e)) => failure = Some(e),
+            _ => {}
+        }
+    })?;
+    if let Some(e) = failure {
+        return Err(core_error(e));
     }
-    values.sort_by(f64::total_cmp);
-    let index = ((1.0 - rate) * values.len() as f64).ceil() as usize;
-    values[index.clamp(1, values.len()) - 1]
+    Ok(out)
+}
+
+/// Alarm episodes (rising edges of the detector's alarm) and declarations of one monitor run.
+fn count_alarms(buffers: &ModelBuffers, flight: &Flight, method: Method) -> Result<(usize, usize)> {
+    let mut storage = buffers.monitor_storage();
+    let mut monitor: Monitor<'_> = buffers.monitor(method, Activation::Detector, &mut storage)?;
+    let (mut alarms, mut declarations, mut alarmed) = (0, 0, false);
+    replay(&mut monitor, flight, |_, d, _| {
+        alarms += usize::from(d.detected && !alarmed);
+        alarmed = d.detected;
+        declarations += usize::from(d.events.declared.is_some());
+    })?;
+    Ok((alarms, declarations))
 }
 
 #[cfg(test)]
 mod tests {
-    use super::{mth_largest, upper_quantile};
-    use aerofdi_core::{Detector, DetectorConfig};
+    use super::smallest_threshold;
 
     #[test]
-    fn the_threshold_is_exceeded_by_at_most_the_rate() {
-        let values: Vec<f64> = (1..=1000).map(f64::from).collect();
-        let t = upper_quantile(values.clone(), 0.01);
-        assert_eq!(t, 990.0);
-        assert_eq!(values.iter().filter(|&&v| v > t).count(), 10);
-        assert_eq!(upper_quantile(vec![3.0], 0.5), 3.0);
-    }
-
-    /// The calibrated threshold makes the core's M-of-N detector alarm on exactly the share of
-    /// samples the quantile leaves above it.
-    #[test]
-    fn the_persistent_threshold_matches_the_core_detector() {
-        let stats: Vec<f64> = (0..2000u64)
-            .map(|k| ((k * 7919 % 1000) as f64).powi(2) / 1000.0)
-            .collect();
-        let (m, n, rate) = (3, 5, 0.02);
-        let mut sorted = Vec::new();
-        let persistent: Vec<f64> = (0..stats.len())
-            .map(|k| mth_largest(&stats[k.saturating_sub(n - 1)..=k], m, &mut sorted))
-            .collect();
-        let threshold = upper_quantile(persistent.clone(), rate);
-        let config = DetectorConfig {
-            threshold,
-            persistence: m,
-            window: n,
-        };
-        let mut detector = Detector::new(config).unwrap();
-        let alarms = stats.iter().filter(|&&s| detector.update(s)).count();
-        let expected = persistent.iter().filter(|&&s| s > threshold).count();
-        assert_eq!(alarms, expected);
-        assert!(alarms as f64 <= rate * stats.len() as f64);
-        assert!(alarms > 0);
+    fn the_threshold_is_crossed_at_most_the_allowed_times() {
+        let a = [0.0, 3.0, 0.0, 2.0, 0.0, 1.0, 0.0];
+        let b = [5.0, 0.0];
+        let series: [&[f64]; 2] = [&a, &b];
+        // Nothing allowed: the largest value, which nothing exceeds.
+        assert_eq!(smallest_threshold(&series, 0), 5.0);
+        // One crossing (b's 5) is allowed above 3, two above 2, ...
+        let h1 = smallest_threshold(&series, 1);
+        assert!((h1 - 3.0).abs() < 1e-9, "{h1}");
+        let h2 = smallest_threshold(&series, 2);
+        assert!((h2 - 2.0).abs() < 1e-9, "{h2}");
+        assert!(smallest_threshold(&[&[0.0, 0.0]], 0) > 0.0);
     }
 }

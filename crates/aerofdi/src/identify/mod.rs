@@ -174,12 +174,12 @@ pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Mod
         selection,
         stepwise: config.stepwise.clone(),
         bayes: config.bayes.clone(),
+        // Placeholders that `calibrate` replaces: the monitor needs a model to run.
         detection: crate::model::Detection {
-            false_alarm_rate: config.detection.false_alarm_rate,
-            persistence_m: config.detection.persistence_m,
-            persistence_n: config.detection.persistence_n,
-            release_s: config.detection.release_s,
-            threshold: f64::NAN,
+            threshold: 1.0,
+            direction_thresholds: vec![1.0; n],
+            slow_direction_thresholds: vec![1.0; n],
+            calibration_flights: Vec::new(),
         },
         calibration: crate::model::Calibration {
             mean_distance_maha_pr: Vec::new(),
@@ -189,7 +189,7 @@ pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Mod
         validation_files: files(validate),
         config: config.clone(),
     };
-    calibrate::calibrate(&mut model, train)?;
+    calibrate::calibrate(&mut model, train, validate)?;
     model.check().map_err(Error::Identify)?;
     Ok(model)
 }
