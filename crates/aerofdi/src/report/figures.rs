@@ -8,8 +8,10 @@ use plotters::prelude::*;
 use crate::error::{Error, Result};
 use crate::model::Model;
 
-const TRAIN: RGBColor = RGBColor(31, 119, 180);
-const VALIDATION: RGBColor = RGBColor(214, 39, 40);
+/// Colour of the training flights.
+pub const TRAIN: RGBColor = RGBColor(31, 119, 180);
+/// Colour of the validation flights.
+pub const VALIDATION: RGBColor = RGBColor(214, 39, 40);
 
 /// Writes both fit figures next to `model_path` and returns their paths.
 pub fn write_fit_figures(model: &Model, model_path: &Path) -> Result<Vec<PathBuf>> {

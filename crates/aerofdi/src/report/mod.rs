@@ -1,13 +1,53 @@
 //! What a person reads: text tables of a fitted model (the paper's Tables 3–4 and the numbers of
-//! Fig. 3) and SVG figures.
+//! Fig. 3), SVG figures, the fit report and the campaign report with its findings.
 
 pub mod campaign_figures;
 pub mod figures;
+pub mod findings;
+pub mod fit_report;
 pub mod html;
+mod summary_table;
 
 use std::fmt::Write;
 
 use crate::model::{Model, SizeRule};
+
+/// Escapes text for HTML.
+pub(crate) fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// A sensor name made safe for a file name and an HTML id.
+pub(crate) fn file_stem(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// An SVG document without its XML declaration, for inlining.
+pub(crate) fn inline(svg: &str) -> &str {
+    match svg.find("<svg") {
+        Some(k) => &svg[k..],
+        None => svg,
+    }
+}
+
+/// XXH64 (seed 0) of the model's JSON, in hex: names the model a report was made with.
+pub fn model_hash(model: &Model) -> String {
+    match model.to_json() {
+        Ok(json) => format!("{:016x}", twox_hash::XxHash64::oneshot(0, json.as_bytes())),
+        Err(_) => "unavailable (the model does not serialise)".to_string(),
+    }
+}
 
 /// The fit summary as plain text: selected regressors per sensor in entering order (Table 3),
 /// their count (Table 4) and train/validation RMSE per sensor (Fig. 3).
