@@ -35,6 +35,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .write(&args.out)
         .with_context(|| format!("writing the model to {}", args.out.display()))?;
     let figures = aerofdi::report::figures::write_fit_figures(&model, &args.out)?;
+    let report =
+        aerofdi::report::fit_report::write_fit_report(&model, &args.out, &train, &validate)?;
     println!();
     for f in train.iter().chain(&validate) {
         println!("{}", f.summary());
@@ -49,5 +51,6 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     for f in figures {
         println!("figure: {}", f.display());
     }
+    println!("fit report: {}", report.display());
     Ok(())
 }
