@@ -86,7 +86,9 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_message(stage.to_string());
     })?;
     bar.set_message("report");
+    let reporting = Instant::now();
     let files = aerofdi::report::html::write_report(&evaluation, &model, &args.out)?;
+    let report_s = reporting.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let total_s = started.elapsed().as_secs_f64();
 
@@ -109,6 +111,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .map_or(String::new(), |s| format!(", online campaign {s:.3} s"))
         );
     }
+    println!("report (figures, CSV and HTML) written in {report_s:.3} s");
     println!("campaigns and report in {total_s:.3} s");
     println!("wrote {} files in {}", files.len(), args.out.display());
     println!("report: {}", args.out.join("report.html").display());
