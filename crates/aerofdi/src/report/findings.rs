@@ -544,7 +544,7 @@ fn rbe_tr_fastest(ev: &Evaluation) -> PaperFinding {
         };
     }
     let mut fastest = [0usize; 4];
-    let mut parts = Vec::new();
+    let mut delay_sums = [(0.0, 0usize); 4];
     for f in &ev.faults {
         let delays = Method::ALL.map(|m| medium_large_delay(ev, m, f));
         let best = delays
@@ -553,27 +553,41 @@ fn rbe_tr_fastest(ev: &Evaluation) -> PaperFinding {
             .copied()
             .fold(f64::INFINITY, f64::min);
         for m in Method::ALL {
-            if delays[m.index()] == Some(best) {
-                fastest[m.index()] += 1;
+            if let Some(d) = delays[m.index()] {
+                fastest[m.index()] += usize::from(d == best);
+                delay_sums[m.index()].0 += d;
+                delay_sums[m.index()].1 += 1;
             }
         }
-        let list: Vec<String> = Method::ALL
-            .into_iter()
-            .map(|m| match delays[m.index()] {
-                Some(d) => format!("{} {d:.2} s", method_label(m)),
-                None => format!("{} —", method_label(m)),
-            })
-            .collect();
-        parts.push(format!("{}: {}", f.name, list.join(", ")));
     }
+    let parts: Vec<String> = Method::ALL
+        .into_iter()
+        .map(|m| {
+            let (sum, count) = delay_sums[m.index()];
+            let mean = if count > 0 {
+                format!("{:.2} s", sum / count as f64)
+            } else {
+                "—".to_string()
+            };
+            format!(
+                "{} fastest on {}, mean {mean} over the {count} sensor(s) it declares",
+                method_label(m),
+                fastest[m.index()]
+            )
+        })
+        .collect();
     let rbe_tr = fastest[Method::RbeTr.index()];
     let holds = holds_if(rbe_tr, ev.faults.len());
     let mut evidence = format!(
-        "RBE-Tr is the fastest on {rbe_tr} of {} sensors; mean delay for |A| ≥ A_M/2 — {}",
+        "RBE-Tr is the fastest on {rbe_tr} of {} sensors (mean delay for |A| ≥ A_M/2, per \
+         sensor in the summary table): {}",
         ev.faults.len(),
         parts.join("; ")
     );
-    if holds != Holds::Yes {
+    let maha_fastest = fastest[Method::MahaPr.index()] + fastest[Method::MahaTr.index()];
+    let rbe_fastest = fastest[Method::RbePr.index()] + rbe_tr;
+    // The explanation below is that of distance methods faster than RBE: only then is it given.
+    if holds != Holds::Yes && maha_fastest > rbe_fastest {
         let shares: Vec<String> = Method::ALL
             .into_iter()
             .map(|m| {
@@ -590,8 +604,8 @@ fn rbe_tr_fastest(ev: &Evaluation) -> PaperFinding {
              fault-free value (eq 41, ẽ = e/ē), so under a fault ẽ of the faulty sensor falls \
              far below 1 and its belief reaches the threshold within a few samples; the RBE \
              errors are norms divided by the second-smallest error of the same sample, a ratio \
-             that stays near the sine ratio of neighbouring fault directions. The faster \
-             declarations come with more wrong first declarations for |A| ≥ A_M/2: {}",
+             that stays near the sine ratio of neighbouring fault directions. Share of the \
+             onsets with |A| ≥ A_M/2 where another sensor is declared first: {}",
             shares.join(", ")
         );
     }
