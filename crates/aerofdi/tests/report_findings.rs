@@ -3,14 +3,13 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use aerofdi::evaluate::{self, Evaluation, Settings};
 use aerofdi::report::findings::{self, Holds};
 use aerofdi::report::fit_report;
 use aerofdi::{Config, Flight, Model};
 use aerofdi_core::Method;
-use common::Noise;
 
 /// `e` is pure noise: no other signal explains it, so it has no useful model.
 const CONFIG: &str = r#"
@@ -39,28 +38,14 @@ name = "v"
 
 /// a = u + v/2, b = a − u, c = 2v (with noise); e = noise; `bias` added to `a` alone.
 fn flight(rows: usize, seed: u64, bias: f64) -> Flight {
-    let mut noise = Noise::new(seed);
-    let mut f = Flight {
-        path: PathBuf::from(format!("report-{seed}.csv")),
-        time: (0..rows).map(|k| k as f64 * 0.1).collect(),
-        x: Vec::new(),
-        u: Vec::new(),
-        used: vec![true; rows],
-        missing: vec![false; rows],
-        n_x: 4,
-        n_u: 2,
-    };
-    for _ in 0..rows {
+    common::synthetic_flight("report", rows, seed, |noise| {
         let (u, v) = (noise.next(), noise.next());
         let a = u + 0.5 * v + 0.05 * noise.next();
         let b = a - u + 0.05 * noise.next();
-        let a = a + bias;
         let c = 2.0 * v + 0.05 * noise.next();
         let e = noise.next();
-        f.x.extend([a, b, c, e]);
-        f.u.extend([u, v]);
-    }
-    f
+        (vec![a + bias, b, c, e], vec![u, v])
+    })
 }
 
 fn model() -> Model {

@@ -335,20 +335,6 @@ pub fn fit_report_html(model: &Model, train: &[Flight], validate: &[Flight]) -> 
          grid-template-columns:repeat(3,minmax(0,1fr));gap:6px}}.grid svg,.wide svg{{width:100%;\
          height:auto}}ul.warn li{{color:#8a3a00}}</style></head><body>\n<h1>{title}</h1>\n"
     );
-    let files = |records: &[crate::model::FileRecord]| {
-        records
-            .iter()
-            .map(|r| {
-                format!(
-                    "{} ({}/{} rows used)",
-                    esc(&r.path.display().to_string()),
-                    r.used_rows,
-                    r.rows
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("; ")
-    };
     let _ = writeln!(
         h,
         "<p>{} sensors, {} inputs, sample time {} s. Training: {}. Validation: {}. Fitted by {}; \
@@ -356,11 +342,11 @@ pub fn fit_report_html(model: &Model, train: &[Flight], validate: &[Flight]) -> 
         model.n_x(),
         model.n_u(),
         model.sample_time,
-        files(&model.training_files),
+        super::file_list(&model.training_files),
         if model.validation_files.is_empty() {
             "none".to_string()
         } else {
-            files(&model.validation_files)
+            super::file_list(&model.validation_files)
         },
         esc(&model.created_by),
         super::model_hash(model)

@@ -228,31 +228,10 @@ fn provenance(h: &mut String, ev: &Evaluation, model: &Model, csv: &[String]) {
         .sample_rule
         .as_ref()
         .map_or("all rows".to_string(), |r| r.to_string());
-    let files = |records: &[crate::model::FileRecord]| {
-        records
-            .iter()
-            .map(|r| {
-                format!(
-                    "{} ({}/{} rows used)",
-                    esc(&r.path.display().to_string()),
-                    r.used_rows,
-                    r.rows
-                )
-            })
-            .collect::<Vec<_>>()
-            .join("; ")
-    };
     let flights: Vec<String> = ev
         .flights
         .iter()
-        .map(|f| {
-            format!(
-                "{} ({}/{} rows used)",
-                esc(&f.path.display().to_string()),
-                f.used_rows,
-                f.rows
-            )
-        })
+        .map(|f| super::file_entry(&f.path, f.used_rows, f.rows))
         .collect();
     let faults: Vec<String> = ev
         .faults
@@ -291,13 +270,13 @@ fn provenance(h: &mut String, ev: &Evaluation, model: &Model, csv: &[String]) {
         .collect();
     let rows = [
         ("evaluation flights", flights.join("; ")),
-        ("training flights", files(&model.training_files)),
+        ("training flights", super::file_list(&model.training_files)),
         (
             "validation flights",
             if model.validation_files.is_empty() {
                 "none".to_string()
             } else {
-                files(&model.validation_files)
+                super::file_list(&model.validation_files)
             },
         ),
         (

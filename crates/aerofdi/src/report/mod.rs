@@ -41,6 +41,23 @@ pub(crate) fn inline(svg: &str) -> &str {
     }
 }
 
+/// A flight file for the reports: `path (used/rows rows used)`, escaped for HTML.
+pub(crate) fn file_entry(path: &std::path::Path, used_rows: usize, rows: usize) -> String {
+    format!(
+        "{} ({used_rows}/{rows} rows used)",
+        esc(&path.display().to_string())
+    )
+}
+
+/// The flight files of a model, for the reports.
+pub(crate) fn file_list(records: &[crate::model::FileRecord]) -> String {
+    records
+        .iter()
+        .map(|r| file_entry(&r.path, r.used_rows, r.rows))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
 /// XXH64 (seed 0) of the model's JSON, in hex: names the model a report was made with.
 pub fn model_hash(model: &Model) -> String {
     match model.to_json() {

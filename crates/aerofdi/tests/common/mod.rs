@@ -58,3 +58,31 @@ impl Noise {
         (self.0 >> 11) as f64 / (1u64 << 53) as f64 - 0.5
     }
 }
+
+/// A synthetic flight at 10 Hz, every row used: `row(noise)` gives one sample's sensors and inputs.
+pub fn synthetic_flight(
+    name: &str,
+    rows: usize,
+    seed: u64,
+    mut row: impl FnMut(&mut Noise) -> (Vec<f64>, Vec<f64>),
+) -> aerofdi::Flight {
+    let mut noise = Noise::new(seed);
+    let (mut x, mut u) = (Vec::new(), Vec::new());
+    let (mut n_x, mut n_u) = (0, 0);
+    for _ in 0..rows {
+        let (xs, us) = row(&mut noise);
+        (n_x, n_u) = (xs.len(), us.len());
+        x.extend(xs);
+        u.extend(us);
+    }
+    aerofdi::Flight {
+        path: PathBuf::from(format!("{name}-{seed}.csv")),
+        time: (0..rows).map(|k| k as f64 * 0.1).collect(),
+        x,
+        u,
+        used: vec![true; rows],
+        missing: vec![false; rows],
+        n_x,
+        n_u,
+    }
+}
