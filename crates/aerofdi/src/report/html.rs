@@ -355,6 +355,11 @@ fn figure_grid(h: &mut String, ev: &Evaluation, figs: &[(String, String)]) {
         .into_iter()
         .filter(|(k, _)| ev.online.is_some() || matches!(*k, "fip" | "rfre"))
         .collect();
+    h.push_str("<div class=\"grid\">");
+    for (_, title) in &kinds {
+        let _ = write!(h, "<b>{title}</b>");
+    }
+    h.push_str("</div>\n");
     for f in &ev.faults {
         let stem = file_stem(&f.name);
         let _ = writeln!(
