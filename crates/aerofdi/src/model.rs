@@ -117,6 +117,8 @@ pub struct Detection {
     pub direction_thresholds: Vec<f64>,
     /// H_i of the slow averages (unused without them).
     pub slow_direction_thresholds: Vec<f64>,
+    /// The share of fault-free calibration samples over each threshold before the margin.
+    pub exceedance: f64,
     /// Per calibration flight, the alarms and declarations of the final monitor on it.
     pub calibration_flights: Vec<FalseAlarmRecord>,
 }

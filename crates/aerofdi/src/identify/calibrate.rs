@@ -5,11 +5,12 @@
 //! 1. With the detector off, the bias-tracked residuals give the mean fault-free distances that
 //!    scale the Bayesian bank's inputs for the distance methods (§5.2.1) and the series of the
 //!    fast and slow directional averages `|m_i|`, `|M_i|` (of `‖ρ'‖²` for the norm statistic).
-//! 2. The budget of `false_alarms_per_hour` × calibration hours alarm episodes is shared equally
-//!    by the series (each direction, each average): each threshold is the smallest value that
-//!    its series crosses upwards at most its share of times (rounded down, so usually 0: just
-//!    above the largest fault-free value seen). A common factor over the directions would let the
-//!    heaviest-tailed direction (a manoeuvre its model misses) set every threshold.
+//! 2. Each series gets the threshold that a common share `p` of its samples exceed (the same
+//!    exceedance level for every direction and average, so that no heavy-tailed direction — a
+//!    manoeuvre its model misses — sets the others' thresholds), with `p` the largest level at
+//!    which the upward crossings of all series add up to at most `false_alarms_per_hour` ×
+//!    calibration hours (0, i.e. every threshold at its largest fault-free value, when the
+//!    budget allows none).
 //! 3. Every threshold is multiplied by `threshold_margin`, so that a rougher flight than any
 //!    calibration flight does not fire the detector constantly, and the final monitor of each
 //!    method is run on every calibration flight; its alarms and declarations are recorded in
@@ -60,35 +61,50 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
     model.calibration.mean_distance_maha_pr = mean(|s| &s.sum_maha_pr);
     model.calibration.mean_distance_maha_tr = mean(|s| &s.sum_maha_tr);
 
-    // 2. Thresholds from each series' share of the alarm budget, then the margin.
+    // 2. Thresholds at a common exceedance level of every series, the largest level whose
+    //    crossings stay within the alarm budget; then the margin.
     let hours: f64 = flights
         .iter()
         .map(|(f, _)| f.used_rows() as f64 * model.sample_time / 3600.0)
         .sum();
     let budget = settings.false_alarms_per_hour * hours;
-    let series = if directional {
-        n * (1 + usize::from(slow))
+    let mut series: Vec<Series> = Vec::new();
+    if directional {
+        for i in 0..n {
+            series.push(Series::new(
+                fault_free.iter().map(|s| s.fast[i].as_slice()).collect(),
+            ));
+            if slow {
+                series.push(Series::new(
+                    fault_free.iter().map(|s| s.slow[i].as_slice()).collect(),
+                ));
+            }
+        }
     } else {
-        1
-    };
-    let share = (budget / series as f64).floor() as usize;
+        series.push(Series::new(
+            fault_free.iter().map(|s| s.norm.as_slice()).collect(),
+        ));
+    }
+    let level = common_level(&series, budget);
     let margin = settings.threshold_margin;
-    let threshold_of = |pick: &dyn Fn(&FaultFree) -> &[f64]| -> f64 {
-        let per_flight: Vec<&[f64]> = fault_free.iter().map(pick).collect();
-        margin * smallest_threshold(&per_flight, share)
-    };
-    let fast: Vec<f64> = (0..n).map(|i| threshold_of(&|s| &s.fast[i])).collect();
-    let slow_h: Vec<f64> = if slow {
-        (0..n).map(|i| threshold_of(&|s| &s.slow[i])).collect()
+    let mut thresholds = series.iter().map(|s| margin * s.threshold(level));
+    let (threshold, fast, slow_h) = if directional {
+        let mut fast = Vec::with_capacity(n);
+        let mut slow_h = Vec::with_capacity(n);
+        for _ in 0..n {
+            fast.extend(thresholds.next());
+            slow_h.push(if slow {
+                thresholds.next().unwrap_or(1.0)
+            } else {
+                1.0
+            });
+        }
+        (1.0, fast, slow_h)
     } else {
-        vec![1.0; n]
-    };
-    let threshold = if directional {
-        1.0
-    } else {
-        threshold_of(&|s| &s.norm)
+        (thresholds.next().unwrap_or(1.0), vec![1.0; n], vec![1.0; n])
     };
     model.detection.threshold = threshold;
+    model.detection.exceedance = level;
     model.detection.direction_thresholds = fast;
     model.detection.slow_direction_thresholds = slow_h;
 
@@ -124,11 +140,36 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
     Ok(())
 }
 
-/// The smallest threshold `h > 0` that the series (one per flight) cross upwards (`v > h`
-/// after `v ≤ h`, or on a flight's first value) at most `allowed` times in total.
-fn smallest_threshold(series: &[&[f64]], allowed: usize) -> f64 {
-    let crossings = |h: f64| -> usize {
-        series
+/// One fault-free statistic over the calibration flights (one slice per flight).
+struct Series<'a> {
+    flights: Vec<&'a [f64]>,
+    sorted: Vec<f64>,
+}
+
+impl<'a> Series<'a> {
+    fn new(flights: Vec<&'a [f64]>) -> Series<'a> {
+        let mut sorted: Vec<f64> = flights
+            .iter()
+            .flat_map(|s| s.iter().copied())
+            .filter(|v| v.is_finite())
+            .collect();
+        sorted.sort_by(f64::total_cmp);
+        Series { flights, sorted }
+    }
+
+    /// The value that a share `level` of the samples exceed (0: the largest), never 0.
+    fn threshold(&self, level: f64) -> f64 {
+        let len = self.sorted.len();
+        if len == 0 {
+            return 1.0;
+        }
+        let above = ((level * len as f64).floor() as usize).min(len - 1);
+        self.sorted[len - 1 - above].max(f64::MIN_POSITIVE)
+    }
+
+    /// Upward crossings of `h` (`v > h` after `v ≤ h`, or on a flight's first value).
+    fn crossings(&self, h: f64) -> usize {
+        self.flights
             .iter()
             .map(|s| {
                 let mut above = false;
@@ -141,26 +182,35 @@ fn smallest_threshold(series: &[&[f64]], allowed: usize) -> f64 {
                     .count()
             })
             .sum()
+    }
+}
+
+/// The largest exceedance level (share of samples over each series' threshold) at which the
+/// crossings of all series add up to at most `budget`; 0 (every threshold at its series'
+/// largest value) when even the smallest level crosses more.
+fn common_level(series: &[Series<'_>], budget: f64) -> f64 {
+    let total = |level: f64| -> f64 {
+        series
+            .iter()
+            .map(|s| s.crossings(s.threshold(level)) as f64)
+            .sum()
     };
-    let max = series
-        .iter()
-        .flat_map(|s| s.iter())
-        .copied()
-        .filter(|v| v.is_finite())
-        .fold(0.0, f64::max);
-    // Nothing is above the largest value: the answer is at most that.
-    let (mut lo, mut hi) = (0.0, max);
-    if allowed > 0 {
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if crossings(mid) <= allowed {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
+    let (mut lo, mut hi) = (1e-9_f64, 0.1_f64);
+    if total(lo) > budget {
+        return 0.0;
+    }
+    if total(hi) <= budget {
+        return hi;
+    }
+    for _ in 0..40 {
+        let mid = (lo * hi).sqrt();
+        if total(mid) <= budget {
+            lo = mid;
+        } else {
+            hi = mid;
         }
     }
-    hi.max(f64::MIN_POSITIVE)
+    lo
 }
 
 /// Sums and series of one flight with the detector off.
@@ -244,20 +294,25 @@ fn count_alarms(buffers: &ModelBuffers, flight: &Flight, method: Method) -> Resu
 
 #[cfg(test)]
 mod tests {
-    use super::smallest_threshold;
+    use super::{Series, common_level};
 
     #[test]
-    fn the_threshold_is_crossed_at_most_the_allowed_times() {
+    fn thresholds_at_a_level_and_their_crossings() {
         let a = [0.0, 3.0, 0.0, 2.0, 0.0, 1.0, 0.0];
         let b = [5.0, 0.0];
-        let series: [&[f64]; 2] = [&a, &b];
-        // Nothing allowed: the largest value, which nothing exceeds.
-        assert_eq!(smallest_threshold(&series, 0), 5.0);
-        // One crossing (b's 5) is allowed above 3, two above 2, ...
-        let h1 = smallest_threshold(&series, 1);
-        assert!((h1 - 3.0).abs() < 1e-9, "{h1}");
-        let h2 = smallest_threshold(&series, 2);
-        assert!((h2 - 2.0).abs() < 1e-9, "{h2}");
-        assert!(smallest_threshold(&[&[0.0, 0.0]], 0) > 0.0);
+        let s = Series::new(vec![&a, &b]);
+        // Level 0: the largest value, which nothing exceeds.
+        assert_eq!(s.threshold(0.0), 5.0);
+        assert_eq!(s.crossings(5.0), 0);
+        // One sample in nine above: 3.
+        assert_eq!(s.threshold(1.0 / 9.0), 3.0);
+        assert_eq!(s.crossings(3.0), 1);
+        assert_eq!(s.crossings(0.5), 4);
+        // The budget of crossings picks the level.
+        let level = common_level(std::slice::from_ref(&s), 1.0);
+        assert_eq!(s.threshold(level), 3.0);
+        assert_eq!(common_level(std::slice::from_ref(&s), 0.0), 0.0);
+        let zeros = [0.0, 0.0];
+        assert!(Series::new(vec![&zeros]).threshold(0.0) > 0.0);
     }
 }

@@ -179,6 +179,7 @@ pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Mod
             threshold: 1.0,
             direction_thresholds: vec![1.0; n],
             slow_direction_thresholds: vec![1.0; n],
+            exceedance: 0.0,
             calibration_flights: Vec::new(),
         },
         calibration: crate::model::Calibration {
