@@ -97,6 +97,10 @@ pub struct MonitorConfig {
     pub bias: f64,
     /// What starts the bank.
     pub activation: Activation,
+    /// Isolate by all four methods on every sample for [`Diagnosis::isolations`] (`true`), or
+    /// by the chosen method only (`false`: the others are `None`; the decisions are the same
+    /// and a step is cheaper, as in the fault campaigns).
+    pub all_isolations: bool,
     /// With [`Activation::Detector`]: an undeclared bank stops after this many consecutive
     /// usable samples without an alarm (0: it runs until [`Monitor::reset`]).
     pub release: u32,
@@ -119,6 +123,7 @@ impl MonitorConfig {
             slow_average: 0.0,
             bias: 0.0,
             activation: Activation::Detector,
+            all_isolations: true,
             release: 0,
             clear: 0,
         }
@@ -479,11 +484,20 @@ impl<'s> Monitor<'s> {
             diagnosis.skipped = true;
             return Ok(diagnosis);
         }
-        let isolations = self.model.isolate_all_projecting(
-            &self.frame,
-            self.state.errors,
-            Some(self.state.projections),
-        )?;
+        let isolations = if self.config.all_isolations {
+            self.model.isolate_all_projecting(
+                &self.frame,
+                self.state.errors,
+                Some(self.state.projections),
+            )?
+        } else {
+            self.model.isolate_one_projecting(
+                self.config.method,
+                &self.frame,
+                self.state.errors,
+                self.state.projections,
+            )?
+        };
         diagnosis.isolations = isolations;
         if self.frame.rho_norm2 == 0.0 {
             self.state.projections.fill(0.0);

@@ -325,3 +325,46 @@ fn step_residual_equals_step_on_the_raw_values() {
         assert!((da.statistic - db.statistic).abs() < 1e-9 * (1.0 + da.statistic.abs()));
     }
 }
+
+#[test]
+fn the_chosen_method_alone_decides_as_all_four() {
+    for method in Method::ALL {
+        let mut f = Fixture::new(27, 0.5);
+        let t = f.t.clone();
+        let ones = [1.0; N];
+        let thresholds = f.thresholds.clone();
+        let cal = Calibration {
+            mean_distance_maha_pr: &ones,
+            mean_distance_maha_tr: &ones,
+            direction_thresholds: &thresholds,
+            slow_direction_thresholds: &thresholds,
+        };
+        let mut c = config(method, 0.3, 0.05);
+        c.clear = 5;
+        let mut buf_b = vec![0.0; Monitor::storage_len(N, M)];
+        let one = MonitorConfig {
+            all_isolations: false,
+            ..c
+        };
+        let mut b = Monitor::new(&t.view(), &cal, one, &mut buf_b).unwrap();
+        let mut a = f.monitor(c);
+        let mut rng = Rng::new(10);
+        for k in 0..150 {
+            let mut zx = noise(&mut rng, N, 0.05);
+            if (30..90).contains(&k) {
+                zx[2] += 2.0;
+            }
+            if (60..120).contains(&k) {
+                zx[4] -= 3.0;
+            }
+            let (x, u) = raw(&t, &zx, &noise(&mut rng, M, 0.05));
+            let (da, db) = (a.step(&x, &u).unwrap(), b.step(&x, &u).unwrap());
+            assert_eq!(da.events, db.events, "{method} k={k}");
+            assert_eq!(da.declarations, db.declarations, "{method} k={k}");
+            assert_eq!(da.statistic, db.statistic, "{method} k={k}");
+            assert_eq!(da.isolation(method), db.isolation(method), "{method} k={k}");
+            let others = Method::ALL.into_iter().filter(|&m| m != method);
+            assert!(others.into_iter().all(|m| db.isolation(m).is_none()));
+        }
+    }
+}

@@ -158,6 +158,7 @@ impl ModelBuffers {
             slow_average: self.timing.slow_average,
             bias: self.timing.bias,
             activation,
+            all_isolations: true,
             release: self.timing.release,
             clear: self.timing.clear,
         }

@@ -166,6 +166,41 @@ impl Model<'_> {
         Ok(out)
     }
 
+    /// [`Model::isolate_all_projecting`] for `method` alone (the transformed projections are
+    /// always computed): the other methods' isolations are `None` and their errors untouched.
+    pub(crate) fn isolate_one_projecting(
+        &self,
+        method: Method,
+        frame: &Frame<'_>,
+        errors: &mut [f64],
+        projections: &mut [f64],
+    ) -> Result<[Option<Isolation>; 4], Error> {
+        self.check_frame(frame)?;
+        let n = self.n;
+        check_len("errors", errors, 4 * n)?;
+        check_len("projections", projections, n)?;
+        let (maha_pr, rest) = errors.split_at_mut(n);
+        let (maha_tr, rest) = rest.split_at_mut(n);
+        let (rbe_pr, rbe_tr) = rest.split_at_mut(n);
+        let mut out = [None; 4];
+        if frame.validity == Validity::Finite {
+            let tr = transformed_both(self, frame, maha_tr, rbe_tr, Some(projections));
+            let sensor = match method {
+                Method::MahaPr => maha::primary(self, frame, Some(&mut *maha_pr)),
+                Method::RbePr => rbe::primary(self, frame, Some(&mut *rbe_pr)),
+                Method::MahaTr | Method::RbeTr => tr,
+            };
+            out[method.index()] = sensor.and_then(|i| self.estimate(method, frame, i));
+        }
+        if out[method.index()].is_none() {
+            let chosen = [maha_pr, maha_tr, rbe_pr, rbe_tr];
+            if let Some(e) = chosen.into_iter().nth(method.index()) {
+                e.fill(f64::NAN);
+            }
+        }
+        Ok(out)
+    }
+
     fn run(
         &self,
         method: Method,

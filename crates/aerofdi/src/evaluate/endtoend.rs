@@ -12,7 +12,7 @@
 //! would have, and stop at their first declaration. The same clean runs give the false alarms:
 //! detections and declarations per flight hour of the fault-free flights.
 
-use aerofdi_core::{Activation, Method, Monitor};
+use aerofdi_core::{Activation, Method, Monitor, MonitorConfig};
 use rayon::prelude::*;
 
 use super::online::FlightResiduals;
@@ -211,10 +211,18 @@ fn run_flight(
     method: Method,
 ) -> Result<FlightRun> {
     let n = std_x.len();
+    // Only the chosen method's isolations: the same decisions, a cheaper step.
+    let config = MonitorConfig {
+        all_isolations: false,
+        ..buffers.monitor_config(method, Activation::Detector)
+    };
+    let monitor = |storage| {
+        Monitor::new(&buffers.view(), &buffers.calibration(), config, storage).map_err(core_error)
+    };
     let mut clean_storage = buffers.monitor_storage();
-    let mut clean = buffers.monitor(method, Activation::Detector, &mut clean_storage)?;
+    let mut clean = monitor(&mut clean_storage)?;
     let mut branch_storage = buffers.monitor_storage();
-    let mut branch = buffers.monitor(method, Activation::Detector, &mut branch_storage)?;
+    let mut branch = monitor(&mut branch_storage)?;
     let slots: usize = faults.iter().map(|(_, a)| a.len()).sum();
     let mut out = FlightRun {
         outcomes: vec![Vec::with_capacity(onsets.len()); slots],
