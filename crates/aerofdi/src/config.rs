@@ -54,6 +54,13 @@ pub struct DataConfig {
     /// is taken as part of the phase; 0 bridges nothing. Applied before `min_duration_s`.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub bridge_gaps_s: f64,
+    /// A gap between two consecutive used samples longer than this (seconds) splits the flight
+    /// into segments ([`crate::data::Flight::used_segments`]); must exceed `sample_time`.
+    #[serde(
+        default = "default_segment_gap",
+        skip_serializing_if = "is_default_segment_gap"
+    )]
+    pub segment_gap_s: f64,
 }
 
 /// How a signal's own samples are brought onto the common grid of a log (ULog, DataFlash).
@@ -135,6 +142,15 @@ impl Source {
 /// Default of `max_gap_s`, seconds.
 pub const DEFAULT_MAX_GAP_S: f64 = 1.0;
 
+/// Default of `data.segment_gap_s`, seconds.
+pub const DEFAULT_SEGMENT_GAP_S: f64 = 1.0;
+
+fn default_segment_gap() -> f64 {
+    DEFAULT_SEGMENT_GAP_S
+}
+fn is_default_segment_gap(x: &f64) -> bool {
+    *x == DEFAULT_SEGMENT_GAP_S
+}
 fn one() -> f64 {
     1.0
 }
@@ -328,6 +344,13 @@ impl Config {
                     "data.{key} must be a non-negative number of seconds, got {v}"
                 ));
             }
+        }
+        if !(d.segment_gap_s.is_finite() && d.segment_gap_s > d.sample_time) {
+            return Err(format!(
+                "data.segment_gap_s must be a number of seconds longer than data.sample_time ({}), \
+                 got {}",
+                d.sample_time, d.segment_gap_s
+            ));
         }
         let mut seen: Vec<&str> = vec![d.time_column.as_str()];
         for (table, name, source) in self.named_sources() {

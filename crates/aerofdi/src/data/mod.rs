@@ -88,6 +88,46 @@ impl Flight {
             .filter_map(|(k, &u)| u.then_some(k))
     }
 
+    /// The used samples split where the time between two consecutive ones exceeds `max_gap_s`:
+    /// ranges of positions in the list of used samples ([`Flight::used_indices`]), in order,
+    /// covering every used sample once. A flight without used samples has no segment.
+    pub fn used_segments(&self, max_gap_s: f64) -> Vec<std::ops::Range<usize>> {
+        let times: Vec<f64> = self.used_indices().map(|k| self.time[k]).collect();
+        let mut segments = Vec::new();
+        let mut start = 0;
+        for j in 1..times.len() {
+            if times[j] - times[j - 1] > max_gap_s {
+                segments.push(start..j);
+                start = j;
+            }
+        }
+        if !times.is_empty() {
+            segments.push(start..times.len());
+        }
+        segments
+    }
+
+    /// Seconds between consecutive segments of [`Flight::used_segments`] (from the last used
+    /// sample of one to the first of the next), summed.
+    pub fn gap_seconds(&self, max_gap_s: f64) -> f64 {
+        let times: Vec<f64> = self.used_indices().map(|k| self.time[k]).collect();
+        let segments = self.used_segments(max_gap_s);
+        segments
+            .windows(2)
+            .map(|w| times[w[1].start] - times[w[0].end - 1])
+            .sum()
+    }
+
+    /// One line for logs: segments of used samples and the seconds between them.
+    pub fn segments_summary(&self, max_gap_s: f64) -> String {
+        let n = self.used_segments(max_gap_s).len();
+        format!(
+            "{}: {n} segment(s), {:.3} s in gaps longer than {max_gap_s} s",
+            self.path.display(),
+            self.gap_seconds(max_gap_s)
+        )
+    }
+
     /// One line for logs: rows, used rows, missing rows.
     pub fn summary(&self) -> String {
         format!(
