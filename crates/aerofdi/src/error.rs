@@ -28,12 +28,34 @@ pub enum Error {
     /// valid onset, bad setting).
     #[error("evaluate: {0}")]
     Evaluate(String),
+    /// An output path cannot be written as asked (it is an input, or a folder not ours).
+    #[error("{path}: {message}")]
+    Output { path: PathBuf, message: String },
     /// A figure could not be drawn.
     #[error("figure {path}: {message}")]
     Figure { path: PathBuf, message: String },
 }
 
 impl Error {
+    /// The same error with a path under `from` (a temporary output) named under `to` (where
+    /// the output goes), so that messages name the user's path.
+    pub fn relocated(mut self, from: &std::path::Path, to: &std::path::Path) -> Self {
+        match &mut self {
+            Error::Io { path, .. }
+            | Error::Config { path, .. }
+            | Error::Data { path, .. }
+            | Error::Model { path, .. }
+            | Error::Output { path, .. }
+            | Error::Figure { path, .. } => {
+                if let Ok(rest) = path.strip_prefix(from) {
+                    *path = to.join(rest);
+                }
+            }
+            Error::Identify(_) | Error::Evaluate(_) => {}
+        }
+        self
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),

@@ -138,6 +138,7 @@ pub fn inject_csv(
         faulty_rows: 0,
         first_time: f64::NAN,
     };
+    let mut previous_time: Option<f64> = None;
     let mut record = ::csv::StringRecord::new();
     let mut out: Vec<String> = Vec::with_capacity(header.len());
     while reader
@@ -152,6 +153,20 @@ pub fn inject_csv(
         };
         let t =
             number(time_col)?.ok_or_else(|| err(format!("line {line}: the time cell is empty")))?;
+        if !t.is_finite() {
+            return Err(err(format!(
+                "line {line}, column `{time_column}`: time {t} is not finite"
+            )));
+        }
+        if let Some(previous) = previous_time
+            && t <= previous
+        {
+            return Err(err(format!(
+                "line {line}, column `{time_column}`: time {t} does not increase (previous row: \
+                 {previous})"
+            )));
+        }
+        previous_time = Some(t);
         let active = t >= fault.at && fault.until.is_none_or(|end| t < end);
         let value = number(sensor_col)?;
         let new_value = match value {

@@ -16,6 +16,7 @@ pub mod identify;
 pub mod inject;
 pub mod model;
 pub mod online;
+pub mod output;
 pub mod report;
 pub mod stream;
 

@@ -66,10 +66,269 @@ fn used_segments_split_at_gaps_longer_than_the_limit() {
     assert!((f.gap_seconds(1.0) - 2.0).abs() < 1e-12);
     // A limit longer than every gap keeps one segment; no used row, no segment.
     assert_eq!(f.used_segments(5.0), vec![0..7]);
-    assert_eq!(f.gap_seconds(5.0), 0.0);
+    assert_eq!(f.gap_seconds(5.0).to_bits(), 0.0f64.to_bits());
     assert!(flight(&[0.0, 0.1], &[0, 1]).used_segments(1.0).is_empty());
     // Unused rows in between make a gap between used samples.
     let g = flight(&[0.0, 0.5, 1.0, 1.5, 2.0, 2.5], &[1, 2, 3]);
     assert_eq!(g.used_segments(1.0), vec![0..1, 1..3]);
     assert!((g.gap_seconds(1.0) - 2.0).abs() < 1e-12);
+}
+
+/// Writes `bytes` into `dir` as `name`.
+fn file(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
+    let path = dir.join(name);
+    std::fs::write(&path, bytes).unwrap();
+    path
+}
+
+fn read_error(path: &Path, text: &str) -> String {
+    aerofdi::data::read_flight(path, &config(text).unwrap())
+        .unwrap_err()
+        .to_string()
+}
+
+#[test]
+fn an_empty_csv_says_it_has_no_header() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(dir.path(), "empty.csv", b"");
+    let msg = read_error(&path, CONFIG);
+    assert!(
+        msg.contains("empty.csv") && msg.contains("no header row"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_semicolon_or_tab_separated_csv_gets_a_hint() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(dir.path(), "semi.csv", b"t;a;b\n0;1;2\n0.1;1;2\n");
+    let msg = read_error(&path, CONFIG);
+    assert!(msg.contains("separated by `;`"), "{msg}");
+    let path = file(dir.path(), "tab.csv", b"t\ta\tb\n0\t1\t2\n");
+    let msg = read_error(&path, CONFIG);
+    assert!(msg.contains("separated by tabs"), "{msg}");
+}
+
+#[test]
+fn a_huge_line_is_not_echoed_whole() {
+    let dir = tempfile::tempdir().unwrap();
+    // A header of one 1 MB name, and a 1 MB cell that is not a number.
+    let huge = "x".repeat(1 << 20);
+    let path = file(dir.path(), "wide.csv", format!("{huge}\n1\n").as_bytes());
+    let msg = read_error(&path, CONFIG);
+    assert!(
+        msg.len() < 1000 && msg.contains("bytes in all"),
+        "{}",
+        msg.len()
+    );
+    let path = file(
+        dir.path(),
+        "cell.csv",
+        format!("t,a,b\n0,1,2\n0.1,{huge},2\n").as_bytes(),
+    );
+    let msg = read_error(&path, CONFIG);
+    assert!(
+        msg.len() < 1000 && msg.contains("line 3, column `a`"),
+        "{msg:.300}"
+    );
+}
+
+#[test]
+fn unsorted_or_duplicate_csv_times_are_errors_naming_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(
+        dir.path(),
+        "dup.csv",
+        b"t,a,b\n0,1,2\n0.1,1,3\n0.1,2,3\n0.2,1,2\n",
+    );
+    let msg = read_error(&path, CONFIG);
+    assert!(
+        msg.contains("dup.csv") && msg.contains("line 4, column `t`"),
+        "{msg}"
+    );
+    let path = file(
+        dir.path(),
+        "back.csv",
+        b"t,a,b\n0,1,2\n0.2,1,3\n0.1,2,3\n0.3,1,2\n",
+    );
+    let msg = read_error(&path, CONFIG);
+    assert!(
+        msg.contains("line 4, column `t`: time 0.1 does not increase"),
+        "{msg}"
+    );
+}
+
+/// A Parquet copy of a table with times `times`, through the library's own writer.
+#[cfg(feature = "parquet")]
+fn parquet_with_times(dir: &Path, times: &[f64]) -> PathBuf {
+    // The CSV reader refuses unsorted times: read a sorted copy, then replace the times.
+    let sorted: String = std::iter::once("t,a,b\n".to_string())
+        .chain((0..times.len()).map(|k| format!("{},{k},{}\n", k as f64 * 0.1, k * k)))
+        .collect();
+    let src = file(dir, "sorted.csv", sorted.as_bytes());
+    let config = config(CONFIG).unwrap();
+    let mut signals = aerofdi::data::read_signals(&src, &config).unwrap();
+    signals.time = times.to_vec();
+    let out = dir.join("f.parquet");
+    aerofdi::data::write::write_signals(&signals, "t", &out).unwrap();
+    out
+}
+
+#[cfg(feature = "parquet")]
+#[test]
+fn unsorted_parquet_times_are_errors_naming_the_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = parquet_with_times(dir.path(), &[0.0, 0.1, 0.2, 0.2, 0.3]);
+    let msg = read_error(&path, CONFIG);
+    assert!(
+        msg.contains("f.parquet") && msg.contains("row 4, column `t`"),
+        "{msg}"
+    );
+}
+
+#[cfg(feature = "parquet")]
+#[test]
+fn a_damaged_parquet_file_gets_a_message_not_a_dump() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = parquet_with_times(dir.path(), &[0.0, 0.1, 0.2, 0.3]);
+    let mut bytes = std::fs::read(&path).unwrap();
+    // Cut off: the footer is gone.
+    bytes.truncate(bytes.len() / 2);
+    std::fs::write(&path, &bytes).unwrap();
+    let msg = read_error(&path, CONFIG);
+    assert!(msg.contains("not a readable Parquet file"), "{msg}");
+}
+
+/// A minimal ULog: topic `t` (timestamp, a, b) with one data message per time (µs).
+fn ulog(times_us: &[u64]) -> Vec<u8> {
+    let mut out = b"ULog\x01\x12\x35\x01".to_vec();
+    out.extend(0u64.to_le_bytes());
+    let mut msg = |kind: u8, payload: &[u8]| {
+        out.extend((payload.len() as u16).to_le_bytes());
+        out.push(kind);
+        out.extend_from_slice(payload);
+    };
+    msg(b'B', &[0u8; 40]);
+    msg(b'F', b"t:uint64_t timestamp;float a;float b;");
+    msg(b'A', &[0, 1, 0, b't']);
+    for (k, &t) in times_us.iter().enumerate() {
+        let mut p = 1u16.to_le_bytes().to_vec();
+        p.extend(t.to_le_bytes());
+        p.extend((k as f32).to_le_bytes());
+        p.extend(((k * k) as f32).to_le_bytes());
+        msg(b'D', &p);
+    }
+    out
+}
+
+const ULOG_CONFIG: &str = r#"
+[data]
+time_column = "t"
+sample_time = 0.1
+
+[[sensors]]
+name = "a"
+source = "t.a"
+
+[[sensors]]
+name = "b"
+source = "t.b"
+"#;
+
+#[test]
+fn a_clean_synthetic_ulog_reads() {
+    let dir = tempfile::tempdir().unwrap();
+    let times: Vec<u64> = (0..50).map(|k| 1_000_000 + 100_000 * k).collect();
+    let path = file(dir.path(), "f.ulg", &ulog(&times));
+    let f = aerofdi::data::read_flight(&path, &config(ULOG_CONFIG).unwrap()).unwrap();
+    assert_eq!(f.rows(), 50);
+}
+
+#[test]
+fn a_corrupt_ulog_timestamp_is_named_instead_of_a_huge_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut times: Vec<u64> = (0..50).map(|k| 1_000_000 + 100_000 * k).collect();
+    // The last sample 2^44 µs late: a grid over it would have 176 M rows.
+    let bad = times[49] + (1 << 44);
+    times[49] = bad;
+    let path = file(dir.path(), "f.ulg", &ulog(&times));
+    let msg = read_error(&path, ULOG_CONFIG);
+    assert!(
+        msg.contains("`t.a`") && msg.contains("sample 50") && msg.contains("corrupt"),
+        "{msg}"
+    );
+    // The timestamp is named (in seconds).
+    assert!(
+        msg.contains(&format!("at {:.3}", bad as f64 * 1e-6)),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_damaged_ulog_gets_a_message_not_a_debug_dump() {
+    let dir = tempfile::tempdir().unwrap();
+    let times: Vec<u64> = (0..50).map(|k| 1_000_000 + 100_000 * k).collect();
+    let mut bytes = ulog(&times);
+    // A format message whose type cannot be parsed.
+    let at = bytes.windows(8).position(|w| w == b"float a;").unwrap();
+    bytes[at..at + 5].copy_from_slice(b"flo@t");
+    let path = file(dir.path(), "f.ulg", &bytes);
+    let msg = read_error(&path, ULOG_CONFIG);
+    assert!(
+        !msg.contains("UlogParseError") && !msg.contains("error_type") && msg.contains("f.ulg"),
+        "{msg}"
+    );
+}
+
+/// DataFlash: an FMT for FMT, one for `T` (TimeUS, A, B floats), one `T` message per time.
+fn dataflash(times_us: &[u64]) -> Vec<u8> {
+    let text = |s: &str, n: usize| {
+        let mut b = s.as_bytes().to_vec();
+        b.resize(n, 0);
+        b
+    };
+    let fmt = |type_id: u8, name: &str, format: &str, labels: &str, length: u8| {
+        let mut m = vec![0xA3, 0x95, 128, type_id, length];
+        m.extend(text(name, 4));
+        m.extend(text(format, 16));
+        m.extend(text(labels, 64));
+        m
+    };
+    let mut b = fmt(128, "FMT", "BBnNZ", "Type,Length,Name,Format,Columns", 89);
+    b.extend(fmt(129, "T", "Qff", "TimeUS,A,B", 19));
+    for (k, &t) in times_us.iter().enumerate() {
+        b.extend([0xA3, 0x95, 129]);
+        b.extend(t.to_le_bytes());
+        b.extend((k as f32).to_le_bytes());
+        b.extend(((k * k) as f32).to_le_bytes());
+    }
+    b
+}
+
+#[test]
+fn a_corrupt_dataflash_timestamp_is_named_instead_of_a_huge_grid() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut times: Vec<u64> = (0..50).map(|k| 1_000_000 + 100_000 * k).collect();
+    times[0] += 1 << 44;
+    let path = file(dir.path(), "f.bin", &dataflash(&times));
+    let text = ULOG_CONFIG.replace("t.a", "T.A").replace("t.b", "T.B");
+    let msg = read_error(&path, &text);
+    assert!(msg.contains("`T.A`") && msg.contains("corrupt"), "{msg}");
+}
+
+#[test]
+fn the_same_flight_twice_is_refused_by_its_canonical_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = file(dir.path(), "a.csv", b"t,a,b\n");
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    let again = dir.path().join("sub/../a.csv");
+    let other = file(dir.path(), "b.csv", b"t,a,b\n");
+    aerofdi::data::refuse_repeated_flights(&[&a, &other]).unwrap();
+    let msg = aerofdi::data::refuse_repeated_flights(&[&a, &other, &again])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("given twice") && msg.contains("a.csv"),
+        "{msg}"
+    );
 }

@@ -68,34 +68,53 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
 
 /// A CSV header row: finds columns by name and reads cells as numbers, with errors that name
 /// the line and the column. Shared by the flight reader, the streaming monitor and injection.
-pub(crate) struct Header {
+pub struct Header {
     names: Vec<String>,
 }
 
 impl Header {
-    pub(crate) fn new(record: &::csv::StringRecord) -> Header {
+    /// The header of a CSV file: its first record, names trimmed.
+    pub fn new(record: &::csv::StringRecord) -> Header {
         Header {
             names: record.iter().map(|h| h.trim().to_string()).collect(),
         }
     }
 
     /// The index of column `name`; `role` says what it is for, in the error.
-    pub(crate) fn find(&self, name: &str, role: &str) -> std::result::Result<usize, String> {
+    pub fn find(&self, name: &str, role: &str) -> std::result::Result<usize, String> {
         let mut hits = self.names.iter().enumerate().filter(|(_, h)| *h == name);
         match (hits.next(), hits.next()) {
             (Some((k, _)), None) => Ok(k),
             (Some(_), Some(_)) => Err(format!(
                 "column `{name}` ({role}) appears more than once in the header"
             )),
+            (None, _) if self.names.iter().all(|h| h.is_empty()) => Err(format!(
+                "column `{name}` ({role}) not found: the file has no header row (it is empty or \
+                 starts with an empty line)"
+            )),
             (None, _) => Err(format!(
-                "column `{name}` ({role}) not found; the header has: {}",
-                self.names.join(", ")
+                "column `{name}` ({role}) not found; the header has: {}{}",
+                excerpt(&self.names.join(", ")),
+                self.delimiter_hint()
             )),
         }
     }
 
+    /// A hint when the header is one column holding another common delimiter.
+    fn delimiter_hint(&self) -> &'static str {
+        match self.names.as_slice() {
+            [only] if only.contains(';') => {
+                " (the file seems to be separated by `;`: aerofdi reads comma-separated files)"
+            }
+            [only] if only.contains('\t') => {
+                " (the file seems to be separated by tabs: aerofdi reads comma-separated files)"
+            }
+            _ => "",
+        }
+    }
+
     /// The number in column `col` of `record`; an empty cell is a missing value (NaN).
-    pub(crate) fn number(
+    pub fn number(
         &self,
         record: &::csv::StringRecord,
         col: usize,
@@ -107,10 +126,22 @@ impl Header {
         text.parse::<f64>().map_err(|_| {
             let line = record.position().map_or(0, |p| p.line());
             format!(
-                "line {line}, column `{}`: `{text}` is not a number",
-                self.names.get(col).map_or("?", String::as_str)
+                "line {line}, column `{}`: `{}` is not a number",
+                excerpt(self.names.get(col).map_or("?", String::as_str)),
+                excerpt(text)
             )
         })
+    }
+}
+
+/// Longest excerpt of a file's text that an error message quotes, in characters.
+const EXCERPT_CHARS: usize = 200;
+
+/// `text`, cut to [`EXCERPT_CHARS`] characters with its full length said, for error messages.
+pub(crate) fn excerpt(text: &str) -> String {
+    match text.char_indices().nth(EXCERPT_CHARS) {
+        None => text.to_string(),
+        Some((end, _)) => format!("{}… ({} bytes in all)", &text[..end], text.len()),
     }
 }
 

@@ -47,11 +47,11 @@ fn ulog(log: &ULog) -> String {
     );
     let _ = writeln!(
         o,
-        "logging start {:.6} s, data from {:.6} s to {:.6} s ({duration:.1} s), {:?}",
+        "logging start {:.6} s, data from {:.6} s to {:.6} s ({duration:.1} s), {}",
         log.start_us as f64 * 1e-6,
         first as f64 * 1e-6,
         last as f64 * 1e-6,
-        log.completeness
+        crate::data::ulog::describe(&log.completeness)
     );
     let total: u32 = log.dropouts.iter().map(|d| d.1 as u32).sum();
     let _ = writeln!(

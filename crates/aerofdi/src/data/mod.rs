@@ -23,7 +23,7 @@ pub mod write;
 
 use std::path::{Path, PathBuf};
 
-pub(crate) use self::csv::Header;
+pub use self::csv::Header;
 pub use self::csv::read_csv;
 
 use crate::config::{Config, Source};
@@ -115,7 +115,8 @@ impl Flight {
         segments
             .windows(2)
             .map(|w| times[w[1].start] - times[w[0].end - 1])
-            .sum()
+            // From +0 (an empty `sum` is −0, printed "-0").
+            .fold(0.0, |total, gap| total + gap)
     }
 
     /// One line for logs: segments of used samples and the seconds between them.
@@ -226,6 +227,26 @@ fn read_parquet_signals(path: &Path, _config: &Config, _plan: &Plan) -> Result<S
         path: path.to_path_buf(),
         message: "this build of aerofdi has no Parquet support (cargo feature `parquet`)".into(),
     })
+}
+
+/// An error naming the first flight file given twice (the same file after links and relative
+/// paths, e.g. as a training and a validation flight): it would count twice.
+pub fn refuse_repeated_flights(paths: &[&Path]) -> Result<()> {
+    let mut seen: Vec<(PathBuf, &Path)> = Vec::with_capacity(paths.len());
+    for &path in paths {
+        let canonical = crate::output::resolve(path)?;
+        if let Some((_, first)) = seen.iter().find(|(c, _)| *c == canonical) {
+            return Err(Error::Data {
+                path: path.to_path_buf(),
+                message: format!(
+                    "this flight is given twice (also as {}): each flight may be used once",
+                    first.display()
+                ),
+            });
+        }
+        seen.push((canonical, path));
+    }
+    Ok(())
 }
 
 /// Reads several flight logs, failing on the first bad one.
@@ -393,6 +414,7 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
         });
     }
     let rows = (end - start) / dt;
+    check_span(path, plan, &series, rows, dt)?;
     if rows > MAX_GRID_ROWS as f64 {
         return Err(Error::Data {
             path: path.to_path_buf(),
@@ -430,6 +452,61 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
         names: plan.wanted.iter().map(|w| w.name.clone()).collect(),
         columns,
         row_label: None,
+    })
+}
+
+/// A grid longer than this many rows is checked for an isolated timestamp ([`check_span`]).
+const SPAN_CHECKED_ROWS: f64 = 1e6;
+
+/// A gap between the samples of the used signals longer than this, and longer than the rest of
+/// their span, is taken for a corrupt timestamp: no flight log pauses for hours.
+const CORRUPT_GAP_S: f64 = 3600.0;
+
+/// The grid of a log spans its used signals' samples: when one gap between them (all signals'
+/// samples merged) is longer than [`CORRUPT_GAP_S`] and than everything else together, the
+/// samples on the smaller side are out of line, most likely a corrupt timestamp. Then the grid
+/// would be mostly empty and possibly huge: an error naming the field and the timestamp.
+fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -> Result<()> {
+    if rows <= SPAN_CHECKED_ROWS {
+        return Ok(());
+    }
+    let mut merged: Vec<(f64, usize, usize)> = series
+        .iter()
+        .enumerate()
+        .flat_map(|(i, s)| s.time.iter().enumerate().map(move |(k, &t)| (t, i, k)))
+        .collect();
+    merged.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let Some((at, gap)) = merged
+        .windows(2)
+        .enumerate()
+        .map(|(j, w)| (j + 1, w[1].0 - w[0].0))
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+    else {
+        return Ok(());
+    };
+    let span = merged[merged.len() - 1].0 - merged[0].0;
+    if !(gap > CORRUPT_GAP_S && gap > span - gap) {
+        return Ok(());
+    }
+    // The smaller side is out of line; name its sample nearest the gap.
+    let (t, i, k) = if at <= merged.len() - at {
+        merged[at - 1]
+    } else {
+        merged[at]
+    };
+    let others = at.max(merged.len() - at);
+    Err(Error::Data {
+        path: path.to_path_buf(),
+        message: format!(
+            "{} `{}` (source `{}`): sample {} at {t} s is {gap:.0} s away from the other {others} \
+             samples of the configured signals; a timestamp is probably corrupt (a grid over \
+             it would have {rows:.0} rows at data.sample_time = {} s)",
+            plan.wanted[i].role,
+            plan.wanted[i].name,
+            plan.wanted[i].source_name(),
+            k + 1,
+            dt
+        ),
     })
 }
 

@@ -26,7 +26,23 @@ const BATCH: usize = 8192;
 fn pq_error(path: &Path, e: parquet::errors::ParquetError) -> Error {
     Error::Data {
         path: path.to_path_buf(),
-        message: format!("Parquet: {e}"),
+        message: format!("not a readable Parquet file (damaged or cut off): {e}"),
+    }
+}
+
+/// A reading error inside the data: names the row group and the column.
+fn pq_data_error(
+    path: &Path,
+    group: usize,
+    column: &str,
+    e: parquet::errors::ParquetError,
+) -> Error {
+    Error::Data {
+        path: path.to_path_buf(),
+        message: format!(
+            "damaged Parquet data in row group {} (from 1), column `{column}`: {e}",
+            group + 1
+        ),
     }
 }
 
@@ -83,10 +99,10 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
         let hint = meta.file_metadata().num_rows().clamp(0, 1 << 24) as usize;
         let mut out = Vec::with_capacity(hint);
         for g in 0..reader.num_row_groups() {
-            let group = reader.get_row_group(g).map_err(|e| pq_error(path, e))?;
-            let column = group.get_column_reader(c).map_err(|e| pq_error(path, e))?;
+            let fail = |e| pq_data_error(path, g, &names[c], e);
+            let group = reader.get_row_group(g).map_err(fail)?;
+            let column = group.get_column_reader(c).map_err(fail)?;
             let max_def = schema.column(c).max_def_level();
-            let fail = |e| pq_error(path, e);
             match column {
                 ColumnReader::DoubleColumnReader(r) => read_all(r, max_def, &mut out, |v| v),
                 ColumnReader::FloatColumnReader(r) => read_all(r, max_def, &mut out, f64::from),

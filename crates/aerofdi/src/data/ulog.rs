@@ -215,6 +215,7 @@ impl ULog {
         // msg_id → topic index, re-checked by name since a msg_id can be reused after removal.
         let mut by_id: Vec<Option<usize>> = Vec::new();
         let mut last_timestamp = 0u64;
+        let mut data_messages = 0usize;
         let mut problem: Option<String> = None;
         let mut callback = |message: &Message| {
             match message {
@@ -259,6 +260,7 @@ impl ULog {
                         last_timestamp = t;
                     }
                     topic.records.extend_from_slice(d.data);
+                    data_messages += 1;
                 }
                 Message::InfoMessage(m) => log
                     .info
@@ -298,8 +300,9 @@ impl ULog {
         .map_err(|_| err("the ULog parser failed on this file (corrupt data)".into()))?;
         let completeness = parsed.map_err(|e| {
             err(format!(
-                "not a readable ULog file: {}",
-                short(&e.to_string())
+                "not a readable ULog file (damaged or cut off{}): {}",
+                position(data_messages, last_timestamp),
+                short(&parser_message(&e.to_string()))
             ))
         })?;
         if let Some(p) = problem {
@@ -307,8 +310,9 @@ impl ULog {
         }
         if log.topics.is_empty() {
             return Err(err(format!(
-                "no data message: the file ends in its header or definitions section \
-                 ({completeness:?}); it is cut off or not a flight log"
+                "no data message: the file ends in its header or definitions section ({}); \
+                 it is cut off or not a flight log",
+                describe(&completeness)
             )));
         }
         // The crate reads each appended section up to the end of the file: a file cut before an
@@ -347,8 +351,8 @@ impl ULog {
         };
         if let Completeness::MalformedRecord(what) = &self.completeness {
             return Err(err(format!(
-                "the data section has a malformed record, the rest of the log is unreadable: {}",
-                short(what)
+                "the data section has a damaged message, the rest of the log is unreadable: {}",
+                short(&parser_message(what))
             )));
         }
         let (name, multi, field) = parse_source(source).map_err(&err)?;
@@ -456,6 +460,37 @@ fn info_value(type_str: &str, value: &[u8]) -> String {
 }
 
 /// The first 300 characters of a (possibly huge) parser message.
+/// Where the parser was: after how many data messages, at which timestamp.
+fn position(data_messages: usize, last_timestamp: u64) -> String {
+    if data_messages == 0 {
+        ", before the first data message".into()
+    } else {
+        format!(", after {data_messages} data messages, the last at timestamp {last_timestamp} µs")
+    }
+}
+
+/// The parser's description out of its error text (which is a `Debug` dump of its error).
+fn parser_message(text: &str) -> String {
+    match text.split_once("description: \"") {
+        Some((_, rest)) => rest
+            .rsplit_once("\" }")
+            .map_or(rest, |(d, _)| d)
+            .replace("\\\"", "\""),
+        None => text.trim_start_matches("err: ").to_string(),
+    }
+}
+
+/// How a ULog data section ended, in words.
+pub fn describe(completeness: &Completeness) -> String {
+    match completeness {
+        Completeness::Complete => "it ends on a whole message".into(),
+        Completeness::Truncated => "it ends in the middle of a message: cut off".into(),
+        Completeness::MalformedRecord(what) => {
+            format!("a damaged message: {}", short(&parser_message(what)))
+        }
+    }
+}
+
 fn short(text: &str) -> String {
     match text.char_indices().nth(300) {
         Some((k, _)) => format!("{} …", &text[..k]),
