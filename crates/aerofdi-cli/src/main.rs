@@ -1,6 +1,9 @@
 //! The `aerofdi` command: a thin layer of argument parsing and progress over the library.
 
 mod cmd;
+mod console;
+
+use std::io::Write as _;
 
 use clap::{Parser, Subcommand};
 
@@ -33,6 +36,11 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
+    // Ctrl-C: remove the outputs being written (previous complete ones stay) and exit 130.
+    ctrlc::set_handler(|| {
+        let _ = writeln!(std::io::stderr(), "interrupted: partial outputs removed");
+        aerofdi::output::remove_temporaries_and_exit(130)
+    })?;
     match run(Cli::parse()) {
         // A closed stdout (e.g. `aerofdi monitor … | head`) ends the program quietly.
         Err(e) if is_broken_pipe(&e) => Ok(()),
@@ -40,7 +48,9 @@ fn main() -> anyhow::Result<()> {
     }
 }
 
-fn is_broken_pipe(e: &anyhow::Error) -> bool {
+/// Whether `e` is, or was caused by, writing to a closed pipe: such an error ends a command
+/// quietly (the `monitor` stream goes through this too).
+pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
     e.chain().any(|cause| {
         cause
             .downcast_ref::<std::io::Error>()

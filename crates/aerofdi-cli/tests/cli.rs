@@ -198,3 +198,509 @@ fn errors_name_what_is_wrong() {
         text(&out.stderr)
     );
 }
+
+/// A folder with the configuration and a training and a validation flight.
+fn workspace() -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("c.toml"), CONFIG).unwrap();
+    std::fs::write(dir.path().join("train.csv"), flight(3000, 1)).unwrap();
+    std::fs::write(dir.path().join("val.csv"), flight(3000, 2)).unwrap();
+    dir
+}
+
+fn fit_model(d: &Path) {
+    let fit = aerofdi(
+        d,
+        &[
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--validate",
+            "val.csv",
+            "--out",
+            "m.json",
+        ],
+    );
+    assert!(fit.status.success(), "{}", text(&fit.stderr));
+}
+
+/// Files in `d` whose names mark them as temporaries of an output.
+fn temporaries(d: &Path) -> Vec<String> {
+    std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp-") || n.contains(".old-"))
+        .collect()
+}
+
+const INJECT: [&str; 7] = [
+    "inject",
+    "--sensor",
+    "a",
+    "--amplitude",
+    "0.5",
+    "--at",
+    "150",
+];
+
+fn inject(d: &Path, input: &str, output: &str, sensor: &str) -> Output {
+    let mut args = INJECT.to_vec();
+    args[2] = sensor;
+    args.extend(["--input", input, "--output", output]);
+    aerofdi(d, &args)
+}
+
+#[test]
+fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
+    let dir = workspace();
+    let d = dir.path();
+    let original = std::fs::read(d.join("val.csv")).unwrap();
+    std::fs::create_dir(d.join("sub")).unwrap();
+    std::os::unix::fs::symlink(d.join("val.csv"), d.join("link.csv")).unwrap();
+    std::fs::hard_link(d.join("val.csv"), d.join("hard.csv")).unwrap();
+    for output in ["val.csv", "./sub/../val.csv", "link.csv", "hard.csv"] {
+        let out = inject(d, "val.csv", output, "a");
+        assert!(!out.status.success(), "{output}");
+        let stderr = text(&out.stderr);
+        assert!(
+            stderr.contains("refusing to overwrite"),
+            "{output}: {stderr}"
+        );
+        assert_eq!(
+            std::fs::read(d.join("val.csv")).unwrap(),
+            original,
+            "{output}"
+        );
+    }
+    let out = aerofdi(
+        d,
+        &[
+            "convert", "val.csv", "--config", "c.toml", "--out", "val.csv",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("refusing to overwrite"),
+        "{}",
+        text(&out.stderr)
+    );
+    let out = aerofdi(
+        d,
+        &[
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--out",
+            "train.csv",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("refusing to overwrite"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert_eq!(std::fs::read(d.join("val.csv")).unwrap(), original);
+    assert_eq!(
+        std::fs::read(d.join("train.csv")).unwrap().len(),
+        flight(3000, 1).len()
+    );
+    assert!(temporaries(d).is_empty(), "{:?}", temporaries(d));
+}
+
+#[test]
+fn a_failed_inject_leaves_an_existing_output_untouched() {
+    let dir = workspace();
+    let d = dir.path();
+    std::fs::write(d.join("faulty.csv"), "previous result\n").unwrap();
+    let out = inject(d, "val.csv", "faulty.csv", "no_such_sensor");
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("no_such_sensor"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("faulty.csv")).unwrap(),
+        "previous result\n"
+    );
+    // Input rows cut off mid-way through the file (a time going back): no partial output.
+    let mut csv = flight(3000, 2);
+    csv.push_str("1.0,20,1,2,3,4,5\n");
+    std::fs::write(d.join("back.csv"), csv).unwrap();
+    let out = inject(d, "back.csv", "faulty.csv", "a");
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("back.csv")
+            && stderr.contains("line 3002")
+            && stderr.contains("does not increase"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("faulty.csv")).unwrap(),
+        "previous result\n"
+    );
+    assert!(temporaries(d).is_empty(), "{:?}", temporaries(d));
+    // A good run replaces it whole.
+    let out = inject(d, "val.csv", "faulty.csv", "a");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let written = std::fs::read_to_string(d.join("faulty.csv")).unwrap();
+    assert_eq!(written.lines().count(), 3001);
+}
+
+#[test]
+fn inject_refuses_duplicate_times_naming_the_line() {
+    let dir = workspace();
+    let d = dir.path();
+    std::fs::write(
+        d.join("dup.csv"),
+        "time_s,speed,a,b,c,u,v\n0,20,1,2,3,4,5\n0.1,20,1,2,3,4,5\n0.1,20,1,2,3,4,5\n",
+    )
+    .unwrap();
+    let out = inject(d, "dup.csv", "out.csv", "a");
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("dup.csv") && stderr.contains("line 4"),
+        "{stderr}"
+    );
+    assert!(!d.join("out.csv").exists());
+}
+
+#[test]
+fn the_same_flight_twice_is_an_error_naming_it() {
+    let dir = workspace();
+    let d = dir.path();
+    let out = aerofdi(
+        d,
+        &[
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--validate",
+            "./train.csv",
+            "--out",
+            "m.json",
+        ],
+    );
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("train.csv") && stderr.contains("given twice"),
+        "{stderr}"
+    );
+    fit_model(d);
+    let out = aerofdi(
+        d,
+        &[
+            "evaluate",
+            "--model",
+            "m.json",
+            "--flights",
+            "val.csv",
+            "val.csv",
+            "--out",
+            "r",
+        ],
+    );
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("given twice"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[test]
+fn fit_evaluate_and_convert_say_segments_and_gap_seconds() {
+    let dir = workspace();
+    let d = dir.path();
+    // 1.5 s of rows missing in the middle of the validation flight: two segments.
+    let csv: String = flight(3000, 2)
+        .lines()
+        .enumerate()
+        .filter(|(k, _)| !(1000..1015).contains(k))
+        .map(|(_, l)| format!("{l}\n"))
+        .collect();
+    std::fs::write(d.join("gappy.csv"), csv).unwrap();
+    let fit = aerofdi(
+        d,
+        &[
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--validate",
+            "gappy.csv",
+            "--out",
+            "m.json",
+        ],
+    );
+    assert!(fit.status.success(), "{}", text(&fit.stderr));
+    let stdout = text(&fit.stdout);
+    assert!(
+        stdout.contains("train.csv: 1 segment(s), 0.000 s in gaps"),
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("gappy.csv: 2 segment(s), 1.600 s in gaps"),
+        "{stdout}"
+    );
+    let out = aerofdi(
+        d,
+        &[
+            "convert",
+            "gappy.csv",
+            "--config",
+            "c.toml",
+            "--out",
+            "g.csv",
+        ],
+    );
+    assert!(
+        text(&out.stdout).contains("2 segment(s)"),
+        "{}",
+        text(&out.stdout)
+    );
+    let out = aerofdi(
+        d,
+        &[
+            "evaluate",
+            "--model",
+            "m.json",
+            "--flights",
+            "gappy.csv",
+            "--out",
+            "r",
+            "--amplitudes",
+            "2",
+            "--onsets",
+            "2",
+            "--skip-online",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stdout).contains("2 segment(s)"),
+        "{}",
+        text(&out.stdout)
+    );
+}
+
+#[test]
+fn evaluate_replaces_its_folder_whole_and_only_its_own() {
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let evaluate = |out: &str, flight: &str| {
+        aerofdi(
+            d,
+            &[
+                "evaluate",
+                "--model",
+                "m.json",
+                "--flights",
+                flight,
+                "--out",
+                out,
+                "--amplitudes",
+                "2",
+                "--onsets",
+                "2",
+                "--skip-online",
+            ],
+        )
+    };
+    assert!(evaluate("r", "val.csv").status.success());
+    std::fs::write(d.join("r/stale.csv"), "from an older run").unwrap();
+    let out = evaluate("r", "val.csv");
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(d.join("r/report.html").is_file() && !d.join("r/stale.csv").exists());
+    // A folder aerofdi did not write is not replaced.
+    std::fs::create_dir(d.join("mine")).unwrap();
+    std::fs::write(d.join("mine/notes.txt"), "keep").unwrap();
+    let out = evaluate("mine", "val.csv");
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("not written by aerofdi"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("mine/notes.txt")).unwrap(),
+        "keep"
+    );
+    // Nor one holding an input.
+    std::fs::copy(d.join("val.csv"), d.join("r/val.csv")).unwrap();
+    let out = evaluate("r", "r/val.csv");
+    assert!(!out.status.success());
+    assert!(
+        text(&out.stderr).contains("refusing to overwrite"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(temporaries(d).is_empty(), "{:?}", temporaries(d));
+}
+
+#[test]
+fn ctrl_c_exits_130_and_leaves_the_previous_result_and_no_temporaries() {
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let args = |out: &str| {
+        vec![
+            "evaluate".to_string(),
+            "--model".into(),
+            "m.json".into(),
+            "--flights".into(),
+            "val.csv".into(),
+            "--out".into(),
+            out.into(),
+            "--amplitudes".into(),
+            "2".into(),
+            "--onsets".into(),
+            "2".into(),
+            "--skip-online".into(),
+        ]
+    };
+    let first = aerofdi(d, &args("r").iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(first.status.success(), "{}", text(&first.stderr));
+    let before = std::fs::read(d.join("r/report.html")).unwrap();
+    // A long run (many amplitudes and onsets), interrupted once its temporary folder exists.
+    let mut long = args("r");
+    long[8] = "50".into();
+    long[10] = "40".into();
+    long.pop();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aerofdi"))
+        .current_dir(d)
+        .args(&long)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while temporaries(d).is_empty() {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "no temporary folder appeared"
+        );
+        if child.try_wait().unwrap().is_some() {
+            panic!("evaluate ended before it could be interrupted");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
+    assert!(temporaries(d).is_empty(), "{:?}", temporaries(d));
+    assert_eq!(std::fs::read(d.join("r/report.html")).unwrap(), before);
+}
+
+/// Runs `args` with stdout read for one line and then closed, like `| head -1`.
+fn closed_after_one_line(d: &Path, args: &[&str]) -> std::process::ExitStatus {
+    use std::io::BufRead;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aerofdi"))
+        .current_dir(d)
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stdout.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stderr = text(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    out.status
+}
+
+#[test]
+fn a_closed_stdout_ends_every_command_quietly() {
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let quiet = |status: std::process::ExitStatus| {
+        use std::os::unix::process::ExitStatusExt;
+        status.code() == Some(0) || status.signal() == Some(13)
+    };
+    for args in [
+        &[
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--out",
+            "m2.json",
+        ][..],
+        &["convert", "val.csv", "--config", "c.toml", "--out", "v.csv"],
+        &[
+            "evaluate",
+            "--model",
+            "m.json",
+            "--flights",
+            "val.csv",
+            "--out",
+            "r",
+            "--amplitudes",
+            "2",
+            "--onsets",
+            "2",
+            "--skip-online",
+        ],
+        &["simulate", "--out", "sim", "--flights", "2", "--train", "1"],
+        &["inspect", "val.csv"],
+        &["monitor", "--model", "m.json", "--input", "val.csv"],
+    ] {
+        let status = closed_after_one_line(d, args);
+        assert!(quiet(status), "{args:?}: {status:?}");
+    }
+    // The work is done all the same.
+    assert!(d.join("m2.json").is_file() && d.join("r/report.html").is_file());
+}
+
+#[test]
+fn fit_on_cells_of_1e308_does_not_call_the_column_constant() {
+    let dir = workspace();
+    let d = dir.path();
+    let csv: String = flight(3000, 1)
+        .lines()
+        .enumerate()
+        .map(|(k, l)| {
+            if k == 500 || k == 501 {
+                // Column c of two used rows: +1e308 and −1e308.
+                let mut cells: Vec<String> = l.split(',').map(str::to_string).collect();
+                cells[4] = if k == 500 { "1e308" } else { "-1e308" }.into();
+                cells.join(",") + "\n"
+            } else {
+                format!("{l}\n")
+            }
+        })
+        .collect();
+    std::fs::write(d.join("big.csv"), csv).unwrap();
+    let out = aerofdi(
+        d,
+        &[
+            "fit", "--config", "c.toml", "--train", "big.csv", "--out", "m.json",
+        ],
+    );
+    let stderr = text(&out.stderr);
+    assert!(
+        !stderr.contains("constant") && !stderr.contains("inf"),
+        "{stderr}"
+    );
+}

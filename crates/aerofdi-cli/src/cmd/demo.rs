@@ -7,6 +7,8 @@ use aerofdi_sim::Role;
 
 use crate::cmd::{evaluate, fit, simulate};
 
+use crate::console::say;
+
 #[derive(clap::Args)]
 pub struct Args {
     /// Folder for the data set, the model and the report.
@@ -17,28 +19,28 @@ pub struct Args {
     pub seed: u64,
 }
 
-fn step(title: &str) -> Instant {
-    println!("\n== {title}");
-    Instant::now()
+fn step(title: &str) -> anyhow::Result<Instant> {
+    say!("\n== {title}")?;
+    Ok(Instant::now())
 }
 
-fn done(started: Instant) {
-    println!("   ({:.1} s)", started.elapsed().as_secs_f64());
+fn done(started: Instant) -> anyhow::Result<()> {
+    say!("   ({:.1} s)", started.elapsed().as_secs_f64())
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
     let total = Instant::now();
     let data = args.out.join("data");
-    let started = step("1/3 simulate 9 flights of a Tecnam P92-class aircraft (aerofdi-sim)");
+    let started = step("1/3 simulate 9 flights of a Tecnam P92-class aircraft (aerofdi-sim)")?;
     let summary = simulate::run(simulate::Args {
         out: data.clone(),
         seed: args.seed,
         flights: 9,
         train: 5,
     })?;
-    done(started);
+    done(started)?;
 
-    let started = step("2/3 fit the sensor models on the training flights (§7)");
+    let started = step("2/3 fit the sensor models on the training flights (§7)")?;
     let flights = |role: Role| -> Vec<PathBuf> {
         summary
             .files
@@ -54,13 +56,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         validate: flights(Role::Validate),
         out: model.clone(),
     })?;
-    done(started);
+    done(started)?;
 
     finish(&args.out, &model, &flights(Role::Validate), total)
 }
 
 fn finish(out: &Path, model: &Path, validation: &[PathBuf], total: Instant) -> anyhow::Result<()> {
-    let started = step("3/3 fault-injection campaigns on the validation flights (§8–9) and report");
+    let started =
+        step("3/3 fault-injection campaigns on the validation flights (§8–9) and report")?;
     let report = out.join("report");
     evaluate::run(evaluate::Args {
         model: model.to_path_buf(),
@@ -75,11 +78,11 @@ fn finish(out: &Path, model: &Path, validation: &[PathBuf], total: Instant) -> a
         trace_method: "rbe-pr".into(),
         no_timing: false,
     })?;
-    done(started);
-    println!(
+    done(started)?;
+    say!(
         "\ndemo finished in {:.1} s; open {}",
         total.elapsed().as_secs_f64(),
         report.join("report.html").display()
-    );
+    )?;
     Ok(())
 }

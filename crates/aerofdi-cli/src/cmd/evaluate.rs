@@ -1,10 +1,13 @@
 //! `aerofdi evaluate`: fault-injection campaigns on evaluation flights and their report (§8–9).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use aerofdi::output::{StagedDir, refuse_inputs_in_dir};
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::console::say;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -70,6 +73,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         trace_method,
         measure_time: !args.no_timing,
     };
+    let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
+    aerofdi::data::refuse_repeated_flights(&inputs)?;
+    refuse_inputs_in_dir(
+        &args.out,
+        &[inputs.as_slice(), &[args.model.as_path()]].concat(),
+    )?;
     let loading = Instant::now();
     let flights = aerofdi::evaluate::read_flights(&model, &args.flights)?;
     let load_s = loading.elapsed().as_secs_f64();
@@ -86,31 +95,38 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_message(stage.to_string());
     })?;
     bar.set_message("report");
-    let files = aerofdi::report::html::write_report(&evaluation, &model, &args.out)?;
+    // The folder is written whole: an interrupted run leaves the previous one (or none).
+    let staged = StagedDir::new(&args.out)?;
+    let files = aerofdi::report::html::write_report(&evaluation, &model, staged.path())
+        .map_err(|e| staged.relocate(e))?;
+    staged.commit()?;
     bar.finish_and_clear();
     let total_s = started.elapsed().as_secs_f64();
 
     let samples: usize = flights.iter().map(|f| f.used_rows()).sum();
-    println!(
+    say!(
         "{} evaluation flight(s), {samples} used samples, loaded in {load_s:.3} s",
         flights.len()
-    );
-    println!(
+    )?;
+    for f in &flights {
+        say!("{}", f.segments_summary(model.config.data.segment_gap_s))?;
+    }
+    say!(
         "{} sensor(s) x {} amplitudes x 4 methods",
         evaluation.faults.len(),
         settings.amplitudes
-    );
+    )?;
     if let Some(t) = &evaluation.timings {
-        println!(
+        say!(
             "projections {:.3} s, offline campaign {:.3} s{}",
             t.projections_s,
             t.offline_s,
             t.online_s
                 .map_or(String::new(), |s| format!(", online campaign {s:.3} s"))
-        );
+        )?;
     }
-    println!("campaigns and report in {total_s:.3} s");
-    println!("wrote {} files in {}", files.len(), args.out.display());
-    println!("report: {}", args.out.join("report.html").display());
+    say!("campaigns and report in {total_s:.3} s")?;
+    say!("wrote {} files in {}", files.len(), args.out.display())?;
+    say!("report: {}", args.out.join("report.html").display())?;
     Ok(())
 }

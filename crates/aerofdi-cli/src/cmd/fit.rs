@@ -1,9 +1,12 @@
 //! `aerofdi fit`: identification from fault-free flights.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use aerofdi::output::{StagedFiles, refuse_inputs};
 use anyhow::Context;
+
+use crate::console::say;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -22,6 +25,19 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let flights: Vec<&Path> = args
+        .train
+        .iter()
+        .chain(&args.validate)
+        .map(|p| p.as_path())
+        .collect();
+    aerofdi::data::refuse_repeated_flights(&flights)?;
+    let inputs: Vec<&Path> = flights
+        .iter()
+        .copied()
+        .chain([args.config.as_path()])
+        .collect();
+    refuse_inputs(&args.out, &inputs)?;
     let config = aerofdi::Config::read(&args.config)?;
     let loading = Instant::now();
     let train = aerofdi::data::read_flights(&args.train, &config)?;
@@ -30,24 +46,54 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let fitting = Instant::now();
     let model = aerofdi::fit(&config, &train, &validate)?;
     let fit_s = fitting.elapsed().as_secs_f64();
-    print!("{}", aerofdi::report::fit_tables(&model));
-    model
-        .write(&args.out)
-        .with_context(|| format!("writing the model to {}", args.out.display()))?;
-    let figures = aerofdi::report::figures::write_fit_figures(&model, &args.out)?;
-    println!();
+    crate::console::write(format_args!("{}", aerofdi::report::fit_tables(&model)))?;
+    let figures = write_model(&model, &args.out, &inputs)?;
+    say!()?;
     for f in train.iter().chain(&validate) {
-        println!("{}", f.summary());
+        say!("{}", f.summary())?;
+        say!("{}", f.segments_summary(config.data.segment_gap_s))?;
     }
     let used = |f: &[aerofdi::Flight]| f.iter().map(|f| f.used_rows()).sum::<usize>();
-    println!(
+    say!(
         "loaded {} training and {} validation samples in {load_s:.3} s; fit in {fit_s:.3} s",
         used(&train),
         used(&validate)
-    );
-    println!("model: {}", args.out.display());
+    )?;
+    say!("model: {}", args.out.display())?;
     for f in figures {
-        println!("figure: {}", f.display());
+        say!("figure: {}", f.display())?;
     }
     Ok(())
+}
+
+/// Writes the model file and its figures into a temporary folder beside `out`, then moves each
+/// into place, the model last: each file appears whole, and a model file only with its figures.
+/// Returns the figures' paths.
+fn write_model(
+    model: &aerofdi::Model,
+    out: &Path,
+    inputs: &[&Path],
+) -> anyhow::Result<Vec<PathBuf>> {
+    let name = out
+        .file_name()
+        .with_context(|| format!("--out {}: not a file name", out.display()))?;
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let staged = StagedFiles::new(parent)?;
+    let model_path = staged.path().join(name);
+    model
+        .write(&model_path)
+        .map_err(|e| staged.relocate(e))
+        .with_context(|| format!("writing the model to {}", out.display()))?;
+    let mut files = aerofdi::report::figures::write_fit_figures(model, &model_path)
+        .map_err(|e| staged.relocate(e))?;
+    files.push(model_path);
+    for file in &files {
+        refuse_inputs(&staged.final_path(file), inputs)?;
+    }
+    let mut placed = staged.commit(&files)?;
+    placed.pop();
+    Ok(placed)
 }

@@ -1,9 +1,10 @@
 //! `aerofdi inject`: a faulty copy of a CSV flight log (eq 8–9 and further shapes).
 
-use std::io::{BufReader, BufWriter};
+use std::io::{BufReader, BufWriter, Write};
 use std::path::PathBuf;
 
 use aerofdi::inject::{Fault, Shape, inject_csv};
+use aerofdi::output::{StagedFile, refuse_inputs};
 use anyhow::{Context, bail};
 
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -94,17 +95,27 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         until: args.until,
         shape,
     };
+    refuse_inputs(&args.output, &[&args.input])?;
     let input = std::fs::File::open(&args.input)
         .with_context(|| format!("opening {}", args.input.display()))?;
-    let output = std::fs::File::create(&args.output)
+    // A bad fault (unknown sensor, …) fails before the commit: an existing output stays.
+    let staged = StagedFile::new(&args.output)?;
+    let output = std::fs::File::create(staged.path())
         .with_context(|| format!("creating {}", args.output.display()))?;
+    let mut writer = BufWriter::new(output);
     let injected = inject_csv(
         BufReader::new(input),
-        BufWriter::new(output),
+        &mut writer,
         &args.input,
         &args.time_column,
         &fault,
-    )?;
+    )
+    .map_err(|e| staged.relocate(e))?;
+    writer
+        .flush()
+        .with_context(|| format!("writing {}", args.output.display()))?;
+    drop(writer);
+    staged.commit()?;
     eprintln!(
         "{}: {} rows of `{}` faulty from t = {} s",
         args.output.display(),

@@ -3,7 +3,10 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+use aerofdi::output::StagedDir;
 use aerofdi_sim::{DatasetOptions, DatasetSummary, Role, write_dataset};
+
+use crate::console::say;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -29,25 +32,32 @@ pub fn run(args: Args) -> anyhow::Result<DatasetSummary> {
         ..DatasetOptions::default()
     };
     let started = Instant::now();
-    let summary = write_dataset(&args.out, &options)?;
+    // The folder is written whole: an interrupted run leaves the previous one (or none).
+    let staged = StagedDir::new(&args.out)?;
+    let mut summary = write_dataset(staged.path(), &options)?;
+    for f in &mut summary.files {
+        f.path = staged.final_path(&f.path);
+    }
+    summary.config = staged.final_path(&summary.config);
+    staged.commit()?;
     let seconds = started.elapsed().as_secs_f64();
     let flown: f64 = summary.files.iter().map(|f| f.duration_s).sum();
     for f in &summary.files {
-        println!(
+        say!(
             "{} ({}, {} samples, {:.1} min)",
             f.path.display(),
             f.role.as_str(),
             f.samples,
             f.duration_s / 60.0
-        );
+        )?;
     }
-    println!("configuration: {}", summary.config.display());
-    println!(
+    say!("configuration: {}", summary.config.display())?;
+    say!(
         "{:.1} h of flight ({:.0} min training, {:.0} min validation) simulated in {seconds:.1} s, {:.0}x real time",
         flown / 3600.0,
         summary.total_duration_s(Role::Train) / 60.0,
         summary.total_duration_s(Role::Validate) / 60.0,
         flown / seconds.max(1e-9)
-    );
+    )?;
     Ok(summary)
 }
