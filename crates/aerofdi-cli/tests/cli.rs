@@ -208,8 +208,9 @@ fn workspace() -> tempfile::TempDir {
     dir
 }
 
-fn fit_model(d: &Path) {
-    let fit = aerofdi(
+/// `fit` on train.csv with `validate` as the validation flight, into m.json.
+fn fit_with(d: &Path, validate: &str) -> Output {
+    aerofdi(
         d,
         &[
             "fit",
@@ -218,12 +219,32 @@ fn fit_model(d: &Path) {
             "--train",
             "train.csv",
             "--validate",
-            "val.csv",
+            validate,
             "--out",
             "m.json",
         ],
-    );
+    )
+}
+
+fn fit_model(d: &Path) {
+    let fit = fit_with(d, "val.csv");
     assert!(fit.status.success(), "{}", text(&fit.stderr));
+}
+
+/// A small `evaluate` of m.json on `flights` into `out`.
+fn evaluate_args<'a>(out: &'a str, flights: &[&'a str]) -> Vec<&'a str> {
+    let mut args = vec!["evaluate", "--model", "m.json", "--flights"];
+    args.extend_from_slice(flights);
+    args.extend([
+        "--out",
+        out,
+        "--amplitudes",
+        "2",
+        "--onsets",
+        "2",
+        "--skip-online",
+    ]);
+    args
 }
 
 /// Files in `d` whose names mark them as temporaries of an output.
@@ -430,20 +451,7 @@ fn fit_evaluate_and_convert_say_segments_and_gap_seconds() {
         .map(|(_, l)| format!("{l}\n"))
         .collect();
     std::fs::write(d.join("gappy.csv"), csv).unwrap();
-    let fit = aerofdi(
-        d,
-        &[
-            "fit",
-            "--config",
-            "c.toml",
-            "--train",
-            "train.csv",
-            "--validate",
-            "gappy.csv",
-            "--out",
-            "m.json",
-        ],
-    );
+    let fit = fit_with(d, "gappy.csv");
     assert!(fit.status.success(), "{}", text(&fit.stderr));
     let stdout = text(&fit.stdout);
     assert!(
@@ -470,23 +478,7 @@ fn fit_evaluate_and_convert_say_segments_and_gap_seconds() {
         "{}",
         text(&out.stdout)
     );
-    let out = aerofdi(
-        d,
-        &[
-            "evaluate",
-            "--model",
-            "m.json",
-            "--flights",
-            "gappy.csv",
-            "--out",
-            "r",
-            "--amplitudes",
-            "2",
-            "--onsets",
-            "2",
-            "--skip-online",
-        ],
-    );
+    let out = aerofdi(d, &evaluate_args("r", &["gappy.csv"]));
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(
         text(&out.stdout).contains("2 segment(s)"),
@@ -500,25 +492,7 @@ fn evaluate_replaces_its_folder_whole_and_only_its_own() {
     let dir = workspace();
     let d = dir.path();
     fit_model(d);
-    let evaluate = |out: &str, flight: &str| {
-        aerofdi(
-            d,
-            &[
-                "evaluate",
-                "--model",
-                "m.json",
-                "--flights",
-                flight,
-                "--out",
-                out,
-                "--amplitudes",
-                "2",
-                "--onsets",
-                "2",
-                "--skip-online",
-            ],
-        )
-    };
+    let evaluate = |out: &str, flight: &str| aerofdi(d, &evaluate_args(out, &[flight]));
     assert!(evaluate("r", "val.csv").status.success());
     std::fs::write(d.join("r/stale.csv"), "from an older run").unwrap();
     let out = evaluate("r", "val.csv");
@@ -555,21 +529,11 @@ fn ctrl_c_exits_130_and_leaves_the_previous_result_and_no_temporaries() {
     let dir = workspace();
     let d = dir.path();
     fit_model(d);
-    let args = |out: &str| {
-        vec![
-            "evaluate".to_string(),
-            "--model".into(),
-            "m.json".into(),
-            "--flights".into(),
-            "val.csv".into(),
-            "--out".into(),
-            out.into(),
-            "--amplitudes".into(),
-            "2".into(),
-            "--onsets".into(),
-            "2".into(),
-            "--skip-online".into(),
-        ]
+    let args = |out: &str| -> Vec<String> {
+        evaluate_args(out, &["val.csv"])
+            .into_iter()
+            .map(String::from)
+            .collect()
     };
     let first = aerofdi(d, &args("r").iter().map(String::as_str).collect::<Vec<_>>());
     assert!(first.status.success(), "{}", text(&first.stderr));
@@ -648,20 +612,7 @@ fn a_closed_stdout_ends_every_command_quietly() {
             "m2.json",
         ][..],
         &["convert", "val.csv", "--config", "c.toml", "--out", "v.csv"],
-        &[
-            "evaluate",
-            "--model",
-            "m.json",
-            "--flights",
-            "val.csv",
-            "--out",
-            "r",
-            "--amplitudes",
-            "2",
-            "--onsets",
-            "2",
-            "--skip-online",
-        ],
+        &evaluate_args("r", &["val.csv"])[..],
         &["simulate", "--out", "sim", "--flights", "2", "--train", "1"],
         &["inspect", "val.csv"],
         &["monitor", "--model", "m.json", "--input", "val.csv"],

@@ -177,68 +177,107 @@ fn temporary_name(dir: &Path, name: &OsString, kind: &str) -> PathBuf {
     dir.join(temp)
 }
 
+/// A registered temporary path (file or folder) standing for the user's output path `shown`:
+/// removed when dropped unless committed. Every staged output dereferences to one.
+#[derive(Debug)]
+pub struct Temporary {
+    path: PathBuf,
+    shown: PathBuf,
+}
+
+impl Temporary {
+    fn register(path: PathBuf, shown: &Path) -> Temporary {
+        temporaries().push(path.clone());
+        Temporary {
+            path,
+            shown: shown.to_path_buf(),
+        }
+    }
+
+    /// The temporary path to write (a file, or a folder to write into).
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `error` naming paths under the output instead of the temporary.
+    pub fn relocate(&self, error: Error) -> Error {
+        error.relocated(&self.path, &self.shown)
+    }
+
+    /// Where a path under the temporary will be once committed.
+    pub fn final_path(&self, path: &Path) -> PathBuf {
+        match path.strip_prefix(&self.path) {
+            Ok(rest) if rest.as_os_str().is_empty() => self.shown.clone(),
+            Ok(rest) => self.shown.join(rest),
+            Err(_) => path.to_path_buf(),
+        }
+    }
+
+    fn io(&self, path: &Path) -> impl Fn(std::io::Error) -> Error {
+        let path = self.final_path(path);
+        move |e| Error::io(&path, e)
+    }
+
+    /// Flushes the file `path` (under the temporary) to disk.
+    fn sync(&self, path: &Path) -> Result<()> {
+        let file = std::fs::File::open(path).map_err(self.io(path))?;
+        file.sync_all().map_err(self.io(path))
+    }
+}
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        let mut list = temporaries();
+        if list.contains(&self.path) {
+            remove_path(&self.path);
+            unregister(&mut list, &self.path);
+        }
+    }
+}
+
 /// A file written under a temporary name beside its target and renamed over it when complete.
 #[derive(Debug)]
 pub struct StagedFile {
-    temp: PathBuf,
+    temp: Temporary,
     target: PathBuf,
-    shown: PathBuf,
+}
+
+impl std::ops::Deref for StagedFile {
+    type Target = Temporary;
+    fn deref(&self) -> &Temporary {
+        &self.temp
+    }
 }
 
 impl StagedFile {
     /// Stages `target` (a symlink is followed: the file it points to is replaced). Its directory
-    /// must exist. Nothing is created yet: write to [`StagedFile::path`].
+    /// must exist. Nothing is created yet: write to [`Temporary::path`].
     pub fn new(target: &Path) -> Result<StagedFile> {
+        let err = |message: String| Error::Output {
+            path: target.to_path_buf(),
+            message,
+        };
         let (dir, name) = split_target(target)?;
         if !dir.is_dir() {
-            return Err(Error::Output {
-                path: target.to_path_buf(),
-                message: format!("the folder {} does not exist", dir.display()),
-            });
+            return Err(err(format!("the folder {} does not exist", dir.display())));
         }
         if dir.join(&name).is_dir() {
-            return Err(Error::Output {
-                path: target.to_path_buf(),
-                message: "is a folder, not a file".into(),
-            });
+            return Err(err("is a folder, not a file".into()));
         }
-        let temp = temporary_name(&dir, &name, "tmp");
-        temporaries().push(temp.clone());
         Ok(StagedFile {
-            temp,
+            temp: Temporary::register(temporary_name(&dir, &name, "tmp"), target),
             target: dir.join(name),
-            shown: target.to_path_buf(),
         })
-    }
-
-    /// The temporary path to write.
-    pub fn path(&self) -> &Path {
-        &self.temp
-    }
-
-    /// `error` naming the target instead of the temporary.
-    pub fn relocate(&self, error: Error) -> Error {
-        error.relocated(&self.temp, &self.shown)
     }
 
     /// Flushes the temporary to disk and renames it over the target.
     pub fn commit(self) -> Result<()> {
-        let file = std::fs::File::open(&self.temp).map_err(|e| Error::io(&self.shown, e))?;
-        file.sync_all().map_err(|e| Error::io(&self.shown, e))?;
+        let temp = &self.temp;
+        temp.sync(&temp.path)?;
         let mut list = temporaries();
-        std::fs::rename(&self.temp, &self.target).map_err(|e| Error::io(&self.shown, e))?;
-        unregister(&mut list, &self.temp);
+        std::fs::rename(&temp.path, &self.target).map_err(temp.io(&temp.path))?;
+        unregister(&mut list, &temp.path);
         Ok(())
-    }
-}
-
-impl Drop for StagedFile {
-    fn drop(&mut self) {
-        let mut list = temporaries();
-        if list.contains(&self.temp) {
-            remove_path(&self.temp);
-            unregister(&mut list, &self.temp);
-        }
     }
 }
 
@@ -246,9 +285,15 @@ impl Drop for StagedFile {
 /// moved into the target folder one by one (each whole) by [`StagedFiles::commit`].
 #[derive(Debug)]
 pub struct StagedFiles {
-    temp: PathBuf,
+    temp: Temporary,
     dir: PathBuf,
-    shown: PathBuf,
+}
+
+impl std::ops::Deref for StagedFiles {
+    type Target = Temporary;
+    fn deref(&self) -> &Temporary {
+        &self.temp
+    }
 }
 
 impl StagedFiles {
@@ -261,72 +306,48 @@ impl StagedFiles {
                 message: "the folder does not exist".into(),
             });
         }
-        let temp = temporary_name(&resolved, &OsString::from("aerofdi"), "tmp");
-        temporaries().push(temp.clone());
-        let staged = StagedFiles {
+        let name = OsString::from("aerofdi");
+        let temp = Temporary::register(temporary_name(&resolved, &name, "tmp"), dir);
+        std::fs::create_dir(&temp.path).map_err(temp.io(&temp.path))?;
+        Ok(StagedFiles {
             temp,
             dir: resolved,
-            shown: dir.to_path_buf(),
-        };
-        std::fs::create_dir(&staged.temp).map_err(|e| Error::io(&staged.temp, e))?;
-        Ok(staged)
+        })
     }
 
-    /// The temporary folder to write into.
-    pub fn path(&self) -> &Path {
-        &self.temp
-    }
-
-    /// `error` naming the target folder instead of the temporary one.
-    pub fn relocate(&self, error: Error) -> Error {
-        error.relocated(&self.temp, &self.shown)
-    }
-
-    /// Where `file` (under [`StagedFiles::path`]) goes.
-    pub fn final_path(&self, file: &Path) -> PathBuf {
-        match file.strip_prefix(&self.temp) {
-            Ok(rest) => self.shown.join(rest),
-            Err(_) => file.to_path_buf(),
-        }
-    }
-
-    /// Moves `files` (under [`StagedFiles::path`]) into the target folder in this order, after
+    /// Moves `files` (under [`Temporary::path`]) into the target folder in this order, after
     /// flushing each to disk; returns where they went.
     pub fn commit(self, files: &[PathBuf]) -> Result<Vec<PathBuf>> {
+        let temp = &self.temp;
         for file in files {
-            let f = std::fs::File::open(file).map_err(|e| Error::io(self.final_path(file), e))?;
-            f.sync_all()
-                .map_err(|e| Error::io(self.final_path(file), e))?;
+            temp.sync(file)?;
         }
         let _list = temporaries();
         let mut placed = Vec::new();
         for file in files {
-            let rest = file.strip_prefix(&self.temp).map_err(|_| Error::Output {
+            let rest = file.strip_prefix(&temp.path).map_err(|_| Error::Output {
                 path: file.clone(),
                 message: "is not in the staging folder".into(),
             })?;
-            std::fs::rename(file, self.dir.join(rest))
-                .map_err(|e| Error::io(self.final_path(file), e))?;
-            placed.push(self.shown.join(rest));
+            std::fs::rename(file, self.dir.join(rest)).map_err(temp.io(file))?;
+            placed.push(temp.final_path(file));
         }
         Ok(placed)
-    }
-}
-
-impl Drop for StagedFiles {
-    fn drop(&mut self) {
-        let mut list = temporaries();
-        remove_path(&self.temp);
-        unregister(&mut list, &self.temp);
     }
 }
 
 /// A directory written as a temporary sibling and swapped in whole when complete.
 #[derive(Debug)]
 pub struct StagedDir {
-    temp: PathBuf,
+    temp: Temporary,
     target: PathBuf,
-    shown: PathBuf,
+}
+
+impl std::ops::Deref for StagedDir {
+    type Target = Temporary;
+    fn deref(&self) -> &Temporary {
+        &self.temp
+    }
 }
 
 impl StagedDir {
@@ -352,45 +373,25 @@ impl StagedDir {
             }
         }
         std::fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;
-        let temp = temporary_name(&parent, &name, "tmp");
-        temporaries().push(temp.clone());
-        let staged = StagedDir {
-            temp,
-            target: resolved,
-            shown: target.to_path_buf(),
-        };
-        std::fs::create_dir(&staged.temp).map_err(|e| Error::io(&staged.temp, e))?;
-        let marker = staged.temp.join(MARKER);
+        let temp = Temporary::register(temporary_name(&parent, &name, "tmp"), target);
+        std::fs::create_dir(&temp.path).map_err(temp.io(&temp.path))?;
+        let marker = temp.path.join(MARKER);
         std::fs::write(
             &marker,
             "written by aerofdi; replaced whole by the next run\n",
         )
-        .map_err(|e| Error::io(&marker, e))?;
-        Ok(staged)
-    }
-
-    /// The temporary directory to write into.
-    pub fn path(&self) -> &Path {
-        &self.temp
-    }
-
-    /// `error` naming paths under the target instead of the temporary directory.
-    pub fn relocate(&self, error: Error) -> Error {
-        error.relocated(&self.temp, &self.shown)
-    }
-
-    /// Where a path under the temporary directory will be once committed.
-    pub fn final_path(&self, path: &Path) -> PathBuf {
-        match path.strip_prefix(&self.temp) {
-            Ok(rest) => self.shown.join(rest),
-            Err(_) => path.to_path_buf(),
-        }
+        .map_err(temp.io(&marker))?;
+        Ok(StagedDir {
+            temp,
+            target: resolved,
+        })
     }
 
     /// Replaces the target by the temporary directory: the previous target is moved aside, the
     /// new one renamed in, the previous one removed.
     pub fn commit(self) -> Result<()> {
-        let io = |e| Error::io(&self.shown, e);
+        let temp = &self.temp;
+        let io = temp.io(&temp.path);
         let mut list = temporaries();
         if std::fs::symlink_metadata(&self.target).is_ok() {
             let name = self
@@ -400,31 +401,21 @@ impl StagedDir {
                 .unwrap_or_default();
             let parent = self.target.parent().unwrap_or(Path::new("."));
             let old = temporary_name(parent, &name, "old");
-            std::fs::rename(&self.target, &old).map_err(io)?;
+            std::fs::rename(&self.target, &old).map_err(&io)?;
             list.push(old.clone());
-            if let Err(e) = std::fs::rename(&self.temp, &self.target) {
+            if let Err(e) = std::fs::rename(&temp.path, &self.target) {
                 // Put the previous result back: it is complete.
                 let _ = std::fs::rename(&old, &self.target);
                 unregister(&mut list, &old);
                 return Err(io(e));
             }
-            unregister(&mut list, &self.temp);
+            unregister(&mut list, &temp.path);
             remove_path(&old);
             unregister(&mut list, &old);
         } else {
-            std::fs::rename(&self.temp, &self.target).map_err(io)?;
-            unregister(&mut list, &self.temp);
+            std::fs::rename(&temp.path, &self.target).map_err(io)?;
+            unregister(&mut list, &temp.path);
         }
         Ok(())
-    }
-}
-
-impl Drop for StagedDir {
-    fn drop(&mut self) {
-        let mut list = temporaries();
-        if list.contains(&self.temp) {
-            remove_path(&self.temp);
-            unregister(&mut list, &self.temp);
-        }
     }
 }
