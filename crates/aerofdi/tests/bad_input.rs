@@ -332,3 +332,20 @@ fn the_same_flight_twice_is_refused_by_its_canonical_path() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_ulog_message_shorter_than_its_fields_is_an_error_at_its_byte_offset() {
+    // Found by the `ulog` fuzz target: an empty subscription (`A`) message made the third-party
+    // parser index out of bounds (a panic, caught, but its message printed).
+    let dir = tempfile::tempdir().unwrap();
+    let times: Vec<u64> = (0..5).map(|k| 1_000_000 + 100_000 * k).collect();
+    let mut bytes = ulog(&times);
+    let at = bytes.len();
+    bytes.extend([0, 0, b'A']);
+    let path = file(dir.path(), "short.ulg", &bytes);
+    let msg = read_error(&path, ULOG_CONFIG);
+    assert!(
+        msg.contains("short.ulg") && msg.contains(&format!("`A` message at byte {at}")),
+        "{msg}"
+    );
+}

@@ -192,6 +192,7 @@ impl ULog {
             header[8], header[9], header[10], header[11], header[12], header[13], header[14],
             header[15],
         ]);
+        check_message_sizes(path).map_err(err)?;
         let text_path = path
             .to_str()
             .ok_or_else(|| err("the ULog reader needs a path that is valid UTF-8".into()))?;
@@ -460,6 +461,55 @@ fn info_value(type_str: &str, value: &[u8]) -> String {
 }
 
 /// The first 300 characters of a (possibly huge) parser message.
+/// The fixed fields of each ULog message type, bytes (a message must be at least this long),
+/// and where a key length byte sits in it (the key must fit in the message).
+fn fixed_fields(kind: u8) -> Option<(usize, Option<usize>)> {
+    Some(match kind {
+        b'B' => (40, None),
+        b'A' => (3, None),
+        b'R' | b'D' | b'O' => (2, None),
+        b'I' | b'P' => (1, Some(0)),
+        b'M' | b'Q' => (2, Some(1)),
+        b'L' => (9, None),
+        b'C' => (11, None),
+        b'S' => (8, None),
+        b'F' => (0, None),
+        _ => return None,
+    })
+}
+
+/// Walks the messages after the header and refuses one shorter than its fixed fields (the
+/// third-party parser indexes such a message out of bounds), naming its byte offset. The walk
+/// stops quietly at anything it does not know (the parser judges the rest).
+fn check_message_sizes(path: &Path) -> std::result::Result<(), String> {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let mut pos = 16usize;
+    while let Some(head) = bytes.get(pos..pos + 3) {
+        let size = u16::from_le_bytes([head[0], head[1]]) as usize;
+        let kind = head[2];
+        let Some(payload) = bytes.get(pos + 3..pos + 3 + size) else {
+            break;
+        };
+        let Some((min, key_at)) = fixed_fields(kind) else {
+            break;
+        };
+        let key_end = key_at.map_or(0, |k| {
+            payload
+                .get(k)
+                .map_or(usize::MAX, |&len| k + 1 + len as usize)
+        });
+        if size < min || key_end > size {
+            return Err(format!(
+                "damaged ULog file: the `{}` message at byte {pos} has {size} bytes, too few \
+                 for its fields",
+                kind as char
+            ));
+        }
+        pos += 3 + size;
+    }
+    Ok(())
+}
+
 /// Where the parser was: after how many data messages, at which timestamp.
 fn position(data_messages: usize, last_timestamp: u64) -> String {
     if data_messages == 0 {
