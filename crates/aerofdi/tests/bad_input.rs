@@ -349,3 +349,19 @@ fn a_ulog_message_shorter_than_its_fields_is_an_error_at_its_byte_offset() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_grid_far_denser_than_the_samples_is_refused() {
+    // Found by the `dataflash` fuzz target (a timeout): samples spread evenly over days, each
+    // gap too short to be out of line alone, made a grid of millions of rows per sample.
+    let dir = tempfile::tempdir().unwrap();
+    // 60 samples 3500 s apart: 2 M rows at 0.1 s, 17 000 per sample.
+    let times: Vec<u64> = (0..60).map(|k| 1_000_000 + 3_500_000_000 * k).collect();
+    let path = file(dir.path(), "sparse.bin", &dataflash(&times));
+    let text = ULOG_CONFIG.replace("t.a", "T.A").replace("t.b", "T.B");
+    let msg = read_error(&path, &text);
+    assert!(
+        msg.contains("sparse.bin") && msg.contains("120 samples") && msg.contains("per sample"),
+        "{msg}"
+    );
+}

@@ -458,6 +458,10 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
 /// A grid longer than this many rows is checked for an isolated timestamp ([`check_span`]).
 const SPAN_CHECKED_ROWS: f64 = 1e6;
 
+/// A grid of more rows than this per sample of the used signals (all of them together) is
+/// refused: its size would not be bounded by the file's (e.g. 1 Hz GPS on a 1 kHz grid is 1000).
+const ROWS_PER_SAMPLE: f64 = 1000.0;
+
 /// A gap between the samples of the used signals longer than this, and longer than the rest of
 /// their span, is taken for a corrupt timestamp: no flight log pauses for hours.
 const CORRUPT_GAP_S: f64 = 3600.0;
@@ -465,7 +469,9 @@ const CORRUPT_GAP_S: f64 = 3600.0;
 /// The grid of a log spans its used signals' samples: when one gap between them (all signals'
 /// samples merged) is longer than [`CORRUPT_GAP_S`] and than everything else together, the
 /// samples on the smaller side are out of line, most likely a corrupt timestamp. Then the grid
-/// would be mostly empty and possibly huge: an error naming the field and the timestamp.
+/// would be mostly empty and possibly huge: an error naming the field and the timestamp. Any
+/// other grid of more than [`ROWS_PER_SAMPLE`] rows per sample is refused too, so that the
+/// memory a log costs is bounded by its size.
 fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -> Result<()> {
     if rows <= SPAN_CHECKED_ROWS {
         return Ok(());
@@ -486,6 +492,25 @@ fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -
     };
     let span = merged[merged.len() - 1].0 - merged[0].0;
     if !(gap > CORRUPT_GAP_S && gap > span - gap) {
+        if rows > ROWS_PER_SAMPLE * merged.len() as f64 {
+            let (first, last) = (merged[0], merged[merged.len() - 1]);
+            return Err(Error::Data {
+                path: path.to_path_buf(),
+                message: format!(
+                    "the configured signals have {} samples from {} s ({} `{}`) to {} s ({} `{}`): \
+                     a grid at data.sample_time = {dt} s would have {rows:.0} rows, more than \
+                     {ROWS_PER_SAMPLE} per sample; a timestamp is probably corrupt (see the time \
+                     ranges in `aerofdi inspect`) or data.sample_time is far too small",
+                    merged.len(),
+                    first.0,
+                    plan.wanted[first.1].role,
+                    plan.wanted[first.1].source_name(),
+                    last.0,
+                    plan.wanted[last.1].role,
+                    plan.wanted[last.1].source_name(),
+                ),
+            });
+        }
         return Ok(());
     }
     // The smaller side is out of line; name its sample nearest the gap.
