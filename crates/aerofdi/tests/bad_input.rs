@@ -314,6 +314,15 @@ fn a_corrupt_dataflash_timestamp_is_named_instead_of_a_huge_grid() {
     let text = ULOG_CONFIG.replace("t.a", "T.A").replace("t.b", "T.B");
     let msg = read_error(&path, &text);
     assert!(msg.contains("`T.A`") && msg.contains("corrupt"), "{msg}");
+    // Found by the `dataflash` fuzz target (a timeout): a few samples and one 22 h later, a
+    // grid of 800 000 rows, is refused too.
+    let times = [1_000_000, 1_100_000, 1_200_000, 80_000_000_000];
+    let path = file(dir.path(), "late.bin", &dataflash(&times));
+    let msg = read_error(&path, &text);
+    assert!(
+        msg.contains("sample 4 at 80000") && msg.contains("corrupt"),
+        "{msg}"
+    );
 }
 
 #[test]

@@ -456,7 +456,7 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
 }
 
 /// A grid longer than this many rows is checked for an isolated timestamp ([`check_span`]).
-const SPAN_CHECKED_ROWS: f64 = 1e6;
+const SPAN_CHECKED_ROWS: f64 = 1e5;
 
 /// A grid of more rows than this per sample of the used signals (all of them together) is
 /// refused: its size would not be bounded by the file's (e.g. 1 Hz GPS on a 1 kHz grid is 1000).
