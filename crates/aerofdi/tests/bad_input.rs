@@ -374,3 +374,19 @@ fn a_grid_far_denser_than_the_samples_is_refused() {
         "{msg}"
     );
 }
+
+#[cfg(feature = "parquet")]
+#[test]
+fn a_parquet_footer_with_a_negative_offset_is_an_error_not_a_panic() {
+    // Found by the `parquet` fuzz target (kept as one of its seeds): the parquet crate asserts
+    // on a negative column offset.
+    let bytes = include_bytes!("../../../fuzz/seeds/parquet/negative_offset.parquet");
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(dir.path(), "neg.parquet", bytes);
+    let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
+    let msg = read_error(&path, &text);
+    assert!(
+        msg.contains("neg.parquet") && msg.contains("damaged Parquet footer"),
+        "{msg}"
+    );
+}

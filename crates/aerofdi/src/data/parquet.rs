@@ -100,6 +100,20 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
         let mut out = Vec::with_capacity(hint);
         for g in 0..reader.num_row_groups() {
             let fail = |e| pq_data_error(path, g, &names[c], e);
+            // The reader panics on a negative offset or size in the footer: refuse it first.
+            let chunk = meta.row_group(g).column(c);
+            let start = chunk
+                .dictionary_page_offset()
+                .unwrap_or(chunk.data_page_offset());
+            if start < 0 || chunk.compressed_size() < 0 {
+                return Err(err(format!(
+                    "damaged Parquet footer: row group {} (from 1), column `{}` starts at byte \
+                     {start} with {} bytes",
+                    g + 1,
+                    names[c],
+                    chunk.compressed_size()
+                )));
+            }
             let group = reader.get_row_group(g).map_err(fail)?;
             let column = group.get_column_reader(c).map_err(fail)?;
             let max_def = schema.column(c).max_def_level();
