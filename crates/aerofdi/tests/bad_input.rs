@@ -390,3 +390,18 @@ fn a_parquet_footer_with_a_negative_offset_is_an_error_not_a_panic() {
         "{msg}"
     );
 }
+
+#[test]
+fn a_short_ulog_message_after_an_unknown_one_is_still_found() {
+    // Found by the `ulog` fuzz target: the parser skips messages of unknown types, then indexed
+    // an empty parameter (`P`) message out of bounds.
+    let dir = tempfile::tempdir().unwrap();
+    let times: Vec<u64> = (0..5).map(|k| 1_000_000 + 100_000 * k).collect();
+    let mut bytes = ulog(&times);
+    bytes.extend([2, 0, b'z', 7, 7]);
+    let at = bytes.len();
+    bytes.extend([0, 0, b'P']);
+    let path = file(dir.path(), "skip.ulg", &bytes);
+    let msg = read_error(&path, ULOG_CONFIG);
+    assert!(msg.contains(&format!("`P` message at byte {at}")), "{msg}");
+}

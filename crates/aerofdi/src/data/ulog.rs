@@ -480,7 +480,7 @@ fn fixed_fields(kind: u8) -> Option<(usize, Option<usize>)> {
 
 /// Walks the messages after the header and refuses one shorter than its fixed fields (the
 /// third-party parser indexes such a message out of bounds), naming its byte offset. The walk
-/// stops quietly at anything it does not know (the parser judges the rest).
+/// stops quietly at a message that runs past the end (the parser judges the rest).
 fn check_message_sizes(path: &Path) -> std::result::Result<(), String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
     let mut pos = 16usize;
@@ -490,9 +490,8 @@ fn check_message_sizes(path: &Path) -> std::result::Result<(), String> {
         let Some(payload) = bytes.get(pos + 3..pos + 3 + size) else {
             break;
         };
-        let Some((min, key_at)) = fixed_fields(kind) else {
-            break;
-        };
+        // The parser skips a message of an unknown type: so does the walk.
+        let (min, key_at) = fixed_fields(kind).unwrap_or((0, None));
         let key_end = key_at.map_or(0, |k| {
             payload
                 .get(k)
