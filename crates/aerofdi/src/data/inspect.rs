@@ -212,6 +212,7 @@ fn parquet(path: &Path) -> Result<String> {
     };
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(fail)?;
+    crate::data::parquet::check_footer(path, reader.metadata())?;
     let meta = reader.metadata().file_metadata();
     let schema = meta.schema_descr();
     let mut o = String::new();

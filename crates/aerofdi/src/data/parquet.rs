@@ -30,6 +30,34 @@ fn pq_error(path: &Path, e: parquet::errors::ParquetError) -> Error {
     }
 }
 
+/// The parquet crate panics on a negative column offset or size in the footer: refuse such a
+/// footer first, naming the row group and the column.
+pub(crate) fn check_footer(
+    path: &Path,
+    meta: &parquet::file::metadata::ParquetMetaData,
+) -> Result<()> {
+    for (g, group) in meta.row_groups().iter().enumerate() {
+        for chunk in group.columns() {
+            let start = chunk
+                .dictionary_page_offset()
+                .unwrap_or(chunk.data_page_offset());
+            if start < 0 || chunk.compressed_size() < 0 {
+                return Err(Error::Data {
+                    path: path.to_path_buf(),
+                    message: format!(
+                        "damaged Parquet footer: row group {} (from 1), column `{}` starts at \
+                         byte {start} with {} bytes",
+                        g + 1,
+                        chunk.column_path().string(),
+                        chunk.compressed_size()
+                    ),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A reading error inside the data: names the row group and the column.
 fn pq_data_error(
     path: &Path,
@@ -67,6 +95,7 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(|e| pq_error(path, e))?;
     let meta = reader.metadata();
+    check_footer(path, meta)?;
     let schema = meta.file_metadata().schema_descr();
     let names: Vec<String> = schema.columns().iter().map(|c| c.path().string()).collect();
     let find = |name: &str, role: &str| -> Result<usize> {
@@ -100,20 +129,6 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
         let mut out = Vec::with_capacity(hint);
         for g in 0..reader.num_row_groups() {
             let fail = |e| pq_data_error(path, g, &names[c], e);
-            // The reader panics on a negative offset or size in the footer: refuse it first.
-            let chunk = meta.row_group(g).column(c);
-            let start = chunk
-                .dictionary_page_offset()
-                .unwrap_or(chunk.data_page_offset());
-            if start < 0 || chunk.compressed_size() < 0 {
-                return Err(err(format!(
-                    "damaged Parquet footer: row group {} (from 1), column `{}` starts at byte \
-                     {start} with {} bytes",
-                    g + 1,
-                    names[c],
-                    chunk.compressed_size()
-                )));
-            }
             let group = reader.get_row_group(g).map_err(fail)?;
             let column = group.get_column_reader(c).map_err(fail)?;
             let max_def = schema.column(c).max_def_level();
