@@ -224,11 +224,9 @@ pub fn core_error(e: aerofdi_core::Error) -> Error {
     core_error_in("<model in memory>".as_ref())(e)
 }
 
-/// A gap between two consecutive used samples longer than this (seconds) starts a new segment:
-/// the monitor's bias tracker, averages and detector restart ([`Monitor::new_segment`]).
-pub const SEGMENT_GAP_S: f64 = 1.0;
-
-/// Tells, sample by sample, where a new segment of data begins.
+/// Tells, sample by sample, where a new segment of data begins: after a gap between used
+/// samples longer than `[data] segment_gap_s`, where the monitor's bias tracker, averages and
+/// detector restart ([`Monitor::new_segment`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Segments {
     gap_s: f64,
@@ -266,14 +264,16 @@ impl Segments {
     }
 }
 
-/// Runs `monitor` over the used samples of `flight`, restarting it at each segment, and calls
-/// `each(row, diagnosis, monitor)` after every step. Returns the segment counter.
+/// Runs `monitor` over the used samples of `flight`, restarting it at each segment (gaps longer
+/// than `gap_s`), and calls `each(row, diagnosis, monitor)` after every step. Returns the segment
+/// counter.
 pub fn replay(
     monitor: &mut Monitor<'_>,
     flight: &crate::data::Flight,
+    gap_s: f64,
     mut each: impl FnMut(usize, &aerofdi_core::Diagnosis, &Monitor<'_>),
 ) -> Result<Segments> {
-    let mut segments = Segments::new(SEGMENT_GAP_S);
+    let mut segments = Segments::new(gap_s);
     for k in flight.used_indices() {
         if segments.starts(flight.time[k]) {
             monitor.new_segment();

@@ -9,7 +9,7 @@
 //! phase keys (`min_duration_s`, `bridge_gaps_s`) need later rows and apply to logs read whole,
 //! not to a CSV stream. Missing or non-finite values are given to the monitor, which skips the
 //! sample without touching its state (`"skipped": true`). A gap of more than
-//! [`SEGMENT_GAP_S`] between used rows starts a new segment. Times must increase: a row whose
+//! `[data] segment_gap_s` between used rows starts a new segment. Times must increase: a row whose
 //! time is not after the previous row's is an error naming it.
 //!
 //! The bank starts at a detection (or, with a trigger time, at the first used row at or after
@@ -24,7 +24,7 @@ use serde_json::json;
 use crate::data::{Format, Header, Plan};
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::online::{ModelBuffers, SEGMENT_GAP_S, Segments, core_error_in};
+use crate::online::{ModelBuffers, Segments, core_error_in};
 
 /// What the stream prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -59,7 +59,7 @@ pub struct StreamSummary {
     pub rows: usize,
     pub used: usize,
     pub skipped: usize,
-    /// Segments of used rows (split at gaps longer than [`SEGMENT_GAP_S`]).
+    /// Segments of used rows (split at gaps longer than `[data] segment_gap_s`).
     pub segments: usize,
     /// Rows on which the detector's M-of-N alarm was on.
     pub alarms: usize,
@@ -246,7 +246,7 @@ impl<'m, W: Write> Runner<'m, W> {
             settings,
             output,
             summary: StreamSummary::default(),
-            segments: Segments::new(SEGMENT_GAP_S),
+            segments: Segments::new(model.config.data.segment_gap_s),
             detected_at: None,
             last_time: None,
             beliefs: vec![0.0; model.n_x()],

@@ -1,12 +1,13 @@
 //! `aerofdi crossval`: each flight in turn as the test flight, fitted and calibrated on the
 //! others; how the scheme will do on the next flight.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::Context;
+use aerofdi::output::{StagedDir, refuse_inputs_in_dir};
 
 use crate::cmd::evaluate::CampaignArgs;
+use crate::console::say;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -31,6 +32,12 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let settings = args.campaign.settings()?;
     // Checked before reading anything, so that a bad count fails fast.
     aerofdi::crossval::plan(args.flights.len(), args.validate_count)?;
+    let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
+    aerofdi::data::refuse_repeated_flights(&inputs)?;
+    refuse_inputs_in_dir(
+        &args.out,
+        &[inputs.as_slice(), &[args.config.as_path()]].concat(),
+    )?;
     let started = Instant::now();
     let flights = aerofdi::data::read_flights(&args.flights, &config)?;
     let load_s = started.elapsed().as_secs_f64();
@@ -42,22 +49,24 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &settings,
         &|stage| eprintln!("{stage}"),
     )?;
-    let files = aerofdi::crossval::write(&folds, &args.out)
-        .with_context(|| format!("writing {}", args.out.display()))?;
+    // The folder is written whole: an interrupted run leaves the previous one (or none).
+    let staged = StagedDir::new(&args.out)?;
+    let files = aerofdi::crossval::write(&folds, staged.path()).map_err(|e| staged.relocate(e))?;
+    staged.commit()?;
     let run_s = started.elapsed().as_secs_f64();
-    println!(
+    say!(
         "{} folds over {} flights (loaded in {load_s:.2} s), folds run in {run_s:.2} s",
         folds.len(),
         flights.len()
-    );
+    )?;
     for fold in &folds {
-        println!(
+        say!(
             "\n== fold {}: test {}",
             fold.plan.test + 1,
             fold.test.display()
-        );
-        crate::cmd::evaluate::print_endtoend(&fold.evaluation);
+        )?;
+        crate::cmd::evaluate::print_endtoend(&fold.evaluation)?;
     }
-    println!("\nwrote {} files in {}", files.len(), args.out.display());
+    say!("\nwrote {} files in {}", files.len(), args.out.display())?;
     Ok(())
 }

@@ -1,10 +1,13 @@
 //! `aerofdi evaluate`: fault-injection campaigns on evaluation flights and their report (§8–9).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
+use aerofdi::output::{StagedDir, refuse_inputs_in_dir};
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::console::say;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -99,6 +102,12 @@ impl CampaignArgs {
 pub fn run(args: Args) -> anyhow::Result<()> {
     let model = aerofdi::Model::read(&args.model)?;
     let settings = args.campaign.settings()?;
+    let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
+    aerofdi::data::refuse_repeated_flights(&inputs)?;
+    refuse_inputs_in_dir(
+        &args.out,
+        &[inputs.as_slice(), &[args.model.as_path()]].concat(),
+    )?;
     let loading = Instant::now();
     let flights = aerofdi::evaluate::read_flights(&model, &args.flights)?;
     let load_s = loading.elapsed().as_secs_f64();
@@ -115,24 +124,31 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         bar.set_message(stage.to_string());
     })?;
     bar.set_message("report");
+    // The folder is written whole: an interrupted run leaves the previous one (or none).
     let reporting = Instant::now();
-    let files = aerofdi::report::html::write_report(&evaluation, &model, &args.out)?;
+    let staged = StagedDir::new(&args.out)?;
+    let files = aerofdi::report::html::write_report(&evaluation, &model, staged.path())
+        .map_err(|e| staged.relocate(e))?;
+    staged.commit()?;
     let report_s = reporting.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let total_s = started.elapsed().as_secs_f64();
 
     let samples: usize = flights.iter().map(|f| f.used_rows()).sum();
-    println!(
+    say!(
         "{} evaluation flight(s), {samples} used samples, loaded in {load_s:.3} s",
         flights.len()
-    );
-    println!(
+    )?;
+    for f in &flights {
+        say!("{}", f.segments_summary(model.config.data.segment_gap_s))?;
+    }
+    say!(
         "{} sensor(s) x {} amplitudes x 4 methods",
         evaluation.faults.len(),
         settings.amplitudes
-    );
+    )?;
     if let Some(t) = &evaluation.timings {
-        println!(
+        say!(
             "projections {:.3} s, offline campaign {:.3} s{}{}",
             t.projections_s,
             t.offline_s,
@@ -140,22 +156,22 @@ pub fn run(args: Args) -> anyhow::Result<()> {
                 .map_or(String::new(), |s| format!(", online campaign {s:.3} s")),
             t.endtoend_s
                 .map_or(String::new(), |s| format!(", end-to-end campaign {s:.3} s"))
-        );
+        )?;
     }
-    print_endtoend(&evaluation);
-    println!("report (figures, CSV and HTML) written in {report_s:.3} s");
-    println!("campaigns and report in {total_s:.3} s");
-    println!("wrote {} files in {}", files.len(), args.out.display());
-    println!("report: {}", args.out.join("report.html").display());
+    print_endtoend(&evaluation)?;
+    say!("report (figures, CSV and HTML) written in {report_s:.3} s")?;
+    say!("campaigns and report in {total_s:.3} s")?;
+    say!("wrote {} files in {}", files.len(), args.out.display())?;
+    say!("report: {}", args.out.join("report.html").display())?;
     Ok(())
 }
 
 /// The end-to-end results at ±A_M and the false alarms, one line per sensor and method.
-pub fn print_endtoend(evaluation: &aerofdi::evaluate::Evaluation) {
+pub fn print_endtoend(evaluation: &aerofdi::evaluate::Evaluation) -> anyhow::Result<()> {
     let (Some(points), Some(alarms)) = (&evaluation.endtoend, &evaluation.false_alarms) else {
-        return;
+        return Ok(());
     };
-    println!("end-to-end at -A_M / +A_M (correct first declarations, mean delay):");
+    say!("end-to-end at -A_M / +A_M (correct first declarations, mean delay):")?;
     for fault in &evaluation.faults {
         for alarm in alarms {
             let at = |a: f64| {
@@ -172,23 +188,24 @@ pub fn print_endtoend(evaluation: &aerofdi::evaluate::Evaluation) {
                         )
                     })
             };
-            println!(
+            say!(
                 "  {:<16} {:<8} {} / {}",
                 fault.name,
                 alarm.method.as_str(),
                 at(-fault.max_fault),
                 at(fault.max_fault)
-            );
+            )?;
         }
     }
     for alarm in alarms {
-        println!(
+        say!(
             "  false alarms {:<8} {:.2} h: {} detections, {} declarations ({:.2} per hour)",
             alarm.method.as_str(),
             alarm.flight_hours,
             alarm.detections,
             alarm.declarations,
             alarm.declarations_per_hour()
-        );
+        )?;
     }
+    Ok(())
 }

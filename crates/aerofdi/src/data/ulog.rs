@@ -192,6 +192,7 @@ impl ULog {
             header[8], header[9], header[10], header[11], header[12], header[13], header[14],
             header[15],
         ]);
+        check_message_sizes(path).map_err(err)?;
         let text_path = path
             .to_str()
             .ok_or_else(|| err("the ULog reader needs a path that is valid UTF-8".into()))?;
@@ -215,6 +216,7 @@ impl ULog {
         // msg_id → topic index, re-checked by name since a msg_id can be reused after removal.
         let mut by_id: Vec<Option<usize>> = Vec::new();
         let mut last_timestamp = 0u64;
+        let mut data_messages = 0usize;
         let mut problem: Option<String> = None;
         let mut callback = |message: &Message| {
             match message {
@@ -259,6 +261,7 @@ impl ULog {
                         last_timestamp = t;
                     }
                     topic.records.extend_from_slice(d.data);
+                    data_messages += 1;
                 }
                 Message::InfoMessage(m) => log
                     .info
@@ -298,8 +301,9 @@ impl ULog {
         .map_err(|_| err("the ULog parser failed on this file (corrupt data)".into()))?;
         let completeness = parsed.map_err(|e| {
             err(format!(
-                "not a readable ULog file: {}",
-                short(&e.to_string())
+                "not a readable ULog file (damaged or cut off{}): {}",
+                position(data_messages, last_timestamp),
+                short(&parser_message(&e.to_string()))
             ))
         })?;
         if let Some(p) = problem {
@@ -307,8 +311,9 @@ impl ULog {
         }
         if log.topics.is_empty() {
             return Err(err(format!(
-                "no data message: the file ends in its header or definitions section \
-                 ({completeness:?}); it is cut off or not a flight log"
+                "no data message: the file ends in its header or definitions section ({}); \
+                 it is cut off or not a flight log",
+                describe(&completeness)
             )));
         }
         // The crate reads each appended section up to the end of the file: a file cut before an
@@ -347,8 +352,8 @@ impl ULog {
         };
         if let Completeness::MalformedRecord(what) = &self.completeness {
             return Err(err(format!(
-                "the data section has a malformed record, the rest of the log is unreadable: {}",
-                short(what)
+                "the data section has a damaged message, the rest of the log is unreadable: {}",
+                short(&parser_message(what))
             )));
         }
         let (name, multi, field) = parse_source(source).map_err(&err)?;
@@ -456,6 +461,85 @@ fn info_value(type_str: &str, value: &[u8]) -> String {
 }
 
 /// The first 300 characters of a (possibly huge) parser message.
+/// The fixed fields of each ULog message type, bytes (a message must be at least this long),
+/// and where a key length byte sits in it (the key must fit in the message).
+fn fixed_fields(kind: u8) -> Option<(usize, Option<usize>)> {
+    Some(match kind {
+        b'B' => (40, None),
+        b'A' => (3, None),
+        b'R' | b'D' | b'O' => (2, None),
+        b'I' | b'P' => (1, Some(0)),
+        b'M' | b'Q' => (2, Some(1)),
+        b'L' => (9, None),
+        b'C' => (11, None),
+        b'S' => (8, None),
+        b'F' => (0, None),
+        _ => return None,
+    })
+}
+
+/// Walks the messages after the header and refuses one shorter than its fixed fields (the
+/// third-party parser indexes such a message out of bounds), naming its byte offset. The walk
+/// stops quietly at a message that runs past the end (the parser judges the rest).
+fn check_message_sizes(path: &Path) -> std::result::Result<(), String> {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
+    let mut pos = 16usize;
+    while let Some(head) = bytes.get(pos..pos + 3) {
+        let size = u16::from_le_bytes([head[0], head[1]]) as usize;
+        let kind = head[2];
+        let Some(payload) = bytes.get(pos + 3..pos + 3 + size) else {
+            break;
+        };
+        // The parser skips a message of an unknown type: so does the walk.
+        let (min, key_at) = fixed_fields(kind).unwrap_or((0, None));
+        let key_end = key_at.map_or(0, |k| {
+            payload
+                .get(k)
+                .map_or(usize::MAX, |&len| k + 1 + len as usize)
+        });
+        if size < min || key_end > size {
+            return Err(format!(
+                "damaged ULog file: the `{}` message at byte {pos} has {size} bytes, too few \
+                 for its fields",
+                kind as char
+            ));
+        }
+        pos += 3 + size;
+    }
+    Ok(())
+}
+
+/// Where the parser was: after how many data messages, at which timestamp.
+fn position(data_messages: usize, last_timestamp: u64) -> String {
+    if data_messages == 0 {
+        ", before the first data message".into()
+    } else {
+        format!(", after {data_messages} data messages, the last at timestamp {last_timestamp} µs")
+    }
+}
+
+/// The parser's description out of its error text (which is a `Debug` dump of its error).
+fn parser_message(text: &str) -> String {
+    match text.split_once("description: \"") {
+        Some((_, rest)) => rest
+            .rsplit_once("\" }")
+            .map_or(rest, |(d, _)| d)
+            .replace("\\\"", "\""),
+        None => text.trim_start_matches("err: ").to_string(),
+    }
+}
+
+/// How a ULog data section ended, in words.
+pub fn describe(completeness: &Completeness) -> String {
+    match completeness {
+        Completeness::Complete => "it ends on a whole message".into(),
+        Completeness::Truncated => "it ends in the middle of a message: cut off".into(),
+        Completeness::MalformedRecord(what) => {
+            format!("a damaged message: {}", short(&parser_message(what)))
+        }
+    }
+}
+
 fn short(text: &str) -> String {
     match text.char_indices().nth(300) {
         Some((k, _)) => format!("{} …", &text[..k]),

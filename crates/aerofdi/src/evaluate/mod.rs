@@ -31,7 +31,7 @@ use self::online::{FlightResiduals, OnlinePoint, Runner, Trace};
 use crate::data::Flight;
 use crate::error::{Error, Result};
 use crate::model::Model;
-use crate::online::{ModelBuffers, SEGMENT_GAP_S, Segments, core_error};
+use crate::online::{ModelBuffers, Segments, core_error};
 
 /// What to inject and how to observe it.
 #[derive(Debug, Clone, PartialEq)]
@@ -291,7 +291,7 @@ pub fn evaluate(
             raw: Vec::with_capacity(f.used_rows() * n),
         };
         tracker.reset();
-        let mut segments = Segments::new(SEGMENT_GAP_S);
+        let mut segments = Segments::new(model.config.data.segment_gap_s);
         for k in f.used_indices() {
             let starts = segments.starts(f.time[k]);
             if starts {

@@ -36,6 +36,7 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
     let settings = &model.config.detection;
     let directional = settings.statistic == DetectionStatistic::Directional;
     let slow = settings.slow_average_s > 0.0;
+    let gap_s = model.config.data.segment_gap_s;
 
     // 1. Detector off (thresholds that nothing reaches), placeholder distances.
     let ones = vec![1.0; n];
@@ -45,7 +46,7 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
     let open = ModelBuffers::new(model).with_thresholds(f64::MAX, &never, &never);
     let fault_free = flights
         .par_iter()
-        .map(|(f, _)| fault_free_statistics(&open, f, n))
+        .map(|(f, _)| fault_free_statistics(&open, f, n, gap_s))
         .collect::<Result<Vec<_>>>()?;
     let count: usize = fault_free.iter().map(|s| s.count).sum();
     if count == 0 {
@@ -122,7 +123,7 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
             let mut detections = 0;
             let mut declarations = Vec::with_capacity(Method::ALL.len());
             for method in Method::ALL {
-                let (alarms, declared) = count_alarms(&buffers, f, method)?;
+                let (alarms, declared) = count_alarms(&buffers, f, method, gap_s)?;
                 if method == Method::RbeTr {
                     detections = alarms;
                 }
@@ -226,7 +227,12 @@ struct FaultFree {
     norm: Vec<f64>,
 }
 
-fn fault_free_statistics(buffers: &ModelBuffers, flight: &Flight, n: usize) -> Result<FaultFree> {
+fn fault_free_statistics(
+    buffers: &ModelBuffers,
+    flight: &Flight,
+    n: usize,
+    gap_s: f64,
+) -> Result<FaultFree> {
     let mut storage = buffers.monitor_storage();
     let mut monitor = buffers.monitor(Method::RbeTr, Activation::External, &mut storage)?;
     let mut out = FaultFree {
@@ -239,7 +245,7 @@ fn fault_free_statistics(buffers: &ModelBuffers, flight: &Flight, n: usize) -> R
     };
     let mut errors = vec![0.0; n];
     let mut failure = None;
-    replay(&mut monitor, flight, |_, d, monitor| {
+    replay(&mut monitor, flight, gap_s, |_, d, monitor| {
         if d.skipped {
             return;
         }
@@ -280,11 +286,16 @@ fn fault_free_statistics(buffers: &ModelBuffers, flight: &Flight, n: usize) -> R
 }
 
 /// Alarm episodes (rising edges of the detector's alarm) and declarations of one monitor run.
-fn count_alarms(buffers: &ModelBuffers, flight: &Flight, method: Method) -> Result<(usize, usize)> {
+fn count_alarms(
+    buffers: &ModelBuffers,
+    flight: &Flight,
+    method: Method,
+    gap_s: f64,
+) -> Result<(usize, usize)> {
     let mut storage = buffers.monitor_storage();
     let mut monitor: Monitor<'_> = buffers.monitor(method, Activation::Detector, &mut storage)?;
     let (mut alarms, mut declarations, mut alarmed) = (0, 0, false);
-    replay(&mut monitor, flight, |_, d, _| {
+    replay(&mut monitor, flight, gap_s, |_, d, _| {
         alarms += usize::from(d.detected && !alarmed);
         alarmed = d.detected;
         declarations += usize::from(d.events.declared.is_some());
@@ -308,10 +319,19 @@ mod tests {
         assert_eq!(s.threshold(1.0 / 9.0), 3.0);
         assert_eq!(s.crossings(3.0), 1);
         assert_eq!(s.crossings(0.5), 4);
-        // The budget of crossings picks the level.
-        let level = common_level(std::slice::from_ref(&s), 1.0);
-        assert_eq!(s.threshold(level), 3.0);
-        assert_eq!(common_level(std::slice::from_ref(&s), 0.0), 0.0);
+        // The budget of crossings bounds the level's crossings.
+        for budget in [1.0, 2.0, 4.0] {
+            let level = common_level(std::slice::from_ref(&s), budget);
+            assert!(s.crossings(s.threshold(level)) as f64 <= budget);
+        }
+        // A long series: the level is as large as the budget allows, and no larger.
+        let long: Vec<f64> = (0..10_000).map(|k| ((k * 7919) % 1000) as f64).collect();
+        let l = Series::new(vec![&long]);
+        let level = common_level(std::slice::from_ref(&l), 50.0);
+        assert!(l.crossings(l.threshold(level)) <= 50);
+        assert!(l.crossings(l.threshold(level * 1.1)) > 50);
+        let none = common_level(std::slice::from_ref(&s), 0.0);
+        assert_eq!(s.crossings(s.threshold(none)), 0);
         let zeros = [0.0, 0.0];
         assert!(Series::new(vec![&zeros]).threshold(0.0) > 0.0);
     }
