@@ -47,14 +47,19 @@ impl Fixture {
     }
 
     fn monitor(&mut self, config: MonitorConfig) -> Monitor<'_> {
-        let ones = [1.0; N];
-        let cal = Calibration {
-            mean_distance_maha_pr: &ones,
-            mean_distance_maha_tr: &ones,
-            direction_thresholds: &self.thresholds,
-            slow_direction_thresholds: &self.thresholds,
-        };
+        let cal = calibration(&self.thresholds);
         Monitor::new(&self.t.view(), &cal, config, &mut self.buf).unwrap()
+    }
+}
+
+/// Unit mean distances and `thresholds` for both averages.
+fn calibration(thresholds: &[f64]) -> Calibration<'_> {
+    const ONES: [f64; N] = [1.0; N];
+    Calibration {
+        mean_distance_maha_pr: &ONES,
+        mean_distance_maha_tr: &ONES,
+        direction_thresholds: thresholds,
+        slow_direction_thresholds: thresholds,
     }
 }
 
@@ -255,14 +260,8 @@ fn a_copied_state_continues_identically() {
     let mut c = config(Method::MahaPr, 0.3, 0.02);
     c.clear = 5;
     c.release = 4;
-    let ones = [1.0; N];
     let thresholds = f.thresholds.clone();
-    let cal = Calibration {
-        mean_distance_maha_pr: &ones,
-        mean_distance_maha_tr: &ones,
-        direction_thresholds: &thresholds,
-        slow_direction_thresholds: &thresholds,
-    };
+    let cal = calibration(&thresholds);
     let mut buf_b = vec![0.0; Monitor::storage_len(N, M)];
     let mut b = Monitor::new(&t.view(), &cal, c, &mut buf_b).unwrap();
     let mut a = f.monitor(c);
@@ -293,14 +292,8 @@ fn a_copied_state_continues_identically() {
 fn step_residual_equals_step_on_the_raw_values() {
     let mut f = Fixture::new(26, 0.5);
     let t = f.t.clone();
-    let ones = [1.0; N];
     let thresholds = f.thresholds.clone();
-    let cal = Calibration {
-        mean_distance_maha_pr: &ones,
-        mean_distance_maha_tr: &ones,
-        direction_thresholds: &thresholds,
-        slow_direction_thresholds: &thresholds,
-    };
+    let cal = calibration(&thresholds);
     let mut c = config(Method::RbeTr, 0.3, 0.05);
     c.activation = Activation::Detector;
     c.clear = 5;
@@ -331,14 +324,8 @@ fn the_chosen_method_alone_decides_as_all_four() {
     for method in Method::ALL {
         let mut f = Fixture::new(27, 0.5);
         let t = f.t.clone();
-        let ones = [1.0; N];
         let thresholds = f.thresholds.clone();
-        let cal = Calibration {
-            mean_distance_maha_pr: &ones,
-            mean_distance_maha_tr: &ones,
-            direction_thresholds: &thresholds,
-            slow_direction_thresholds: &thresholds,
-        };
+        let cal = calibration(&thresholds);
         let mut c = config(method, 0.3, 0.05);
         c.clear = 5;
         let mut buf_b = vec![0.0; Monitor::storage_len(N, M)];
