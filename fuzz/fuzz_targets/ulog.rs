@@ -5,6 +5,7 @@
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|bytes: &[u8]| {
+    aerofdi_fuzz::allow_guarded_panics();
     let path = aerofdi_fuzz::scratch_file(bytes, "ulg");
     let config = aerofdi_fuzz::config(["t.a", "t.b", "t.c"]);
     let _ = aerofdi::data::read_flight(&path, &config);

@@ -42,3 +42,13 @@ source = "{}"
     );
     aerofdi::Config::parse(&text, "fuzz.toml".as_ref()).expect("the fuzz configuration is valid")
 }
+
+/// Lets the library's own guards work: aerofdi wraps the third-party decoders it feeds untrusted
+/// bytes (the parquet crate, px4-ulog) in `catch_unwind` and turns a panic inside them into the
+/// file's error, but libFuzzer's panic hook aborts before any `catch_unwind` runs. This puts the
+/// default hook back (it prints the panic); a panic the library does not catch still unwinds
+/// into `fuzz_target!`, which aborts, so it is still found.
+pub fn allow_guarded_panics() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| drop(std::panic::take_hook()));
+}

@@ -655,3 +655,29 @@ fn fit_on_cells_of_1e308_does_not_call_the_column_constant() {
         "{stderr}"
     );
 }
+
+#[test]
+fn evaluate_png_writes_every_figure_as_png_beside_its_svg() {
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let mut args = evaluate_args("out", &["val.csv"]);
+    args.push("--png");
+    let run = aerofdi(d, &args);
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let svgs: Vec<String> = std::fs::read_dir(d.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".svg"))
+        .collect();
+    assert!(!svgs.is_empty());
+    for svg in &svgs {
+        let png = d.join("out/png").join(svg.replace(".svg", ".png"));
+        let bytes = std::fs::read(&png).unwrap_or_else(|e| panic!("{}: {e}", png.display()));
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", png.display());
+    }
+    // Without `--png` there is no png folder.
+    let run = aerofdi(d, &evaluate_args("plain", &["val.csv"]));
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    assert!(!d.join("plain/png").exists());
+}

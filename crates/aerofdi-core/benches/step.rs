@@ -13,7 +13,7 @@ use std::hint::black_box;
 
 use aerofdi_core::{
     BeliefBank, Calibration, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, DetectorConfig, Frame,
-    Method, Model, Monitor, MonitorConfig, Scaling, Statistic,
+    Method, Model, Monitor, MonitorConfig, Statistic,
 };
 use common::{Rng, TestModel, random_model};
 use criterion::measurement::{Measurement, ValueFormatter};
@@ -22,6 +22,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 /// Thread CPU time in nanoseconds.
 struct ThreadCpuTime;
 
+#[allow(unsafe_code)] // the one libc call, below
 fn thread_cpu_ns() -> u64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
@@ -122,14 +123,6 @@ fn calibrate(
     mean
 }
 
-fn scaling<'a>(method: Method, pr: &'a [f64], tr: &'a [f64]) -> Scaling<'a> {
-    match method {
-        Method::MahaPr => Scaling::ByMean(pr),
-        Method::MahaTr => Scaling::ByMean(tr),
-        Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
-    }
-}
-
 fn bench(c: &mut Criterion<ThreadCpuTime>) {
     for (n, m) in [(12, 8), (14, 6)] {
         let t = random_model(n, m, 2021);
@@ -162,7 +155,7 @@ fn bench(c: &mut Criterion<ThreadCpuTime>) {
                         .unwrap()
                         .is_some()
                     {
-                        bank.update(&errors, scaling(method, &pr, &tr)).unwrap();
+                        bank.update(&errors, method.scaling(&pr, &tr)).unwrap();
                     }
                     black_box(bank.declared())
                 })
@@ -178,7 +171,7 @@ fn bench(c: &mut Criterion<ThreadCpuTime>) {
                 for (method, errors) in Method::ALL.into_iter().zip(errors4.chunks_exact(n)) {
                     if isolations[method.index()].is_some() {
                         let bank = &mut banks[method.index()];
-                        bank.update(errors, scaling(method, &pr, &tr)).unwrap();
+                        bank.update(errors, method.scaling(&pr, &tr)).unwrap();
                     }
                 }
                 black_box(banks[0].declared())

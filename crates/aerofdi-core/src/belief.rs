@@ -2,7 +2,7 @@
 //!
 //! With the likelihoods of eq 41, `p(e|F) = exp(−αe)` and `p(e|N) = exp(−α/e)`, Bayes' rule
 //! (eq 40) in log-odds `ℓ = ln(p(F)/p(N))` is the sum `ℓ ← ℓ − α(ẽ − 1/ẽ)`, so the belief rises
-//! exactly when the scaled error `ẽ < 1` (method notes). The bank keeps `ℓ`, clamped so that
+//! exactly when the scaled error `ẽ < 1` (docs/method.md). The bank keeps `ℓ`, clamped so that
 //! every belief stays in `[ε, 1 − ε]` with `ε =` [`BELIEF_FLOOR`]: a filter pushed to either end
 //! can recover. `ẽ = 0` moves a filter to the top bound, `ẽ = ∞` to the bottom one; a NaN or
 //! negative `ẽ` leaves that filter unchanged.

@@ -55,6 +55,7 @@
 //! `cargo tree`. Only the host target is installed where it is developed, so it has not been
 //! built for an embedded target (e.g. `thumbv7em-none-eabihf`).
 #![no_std]
+#![forbid(unsafe_code)]
 
 mod belief;
 mod detect;

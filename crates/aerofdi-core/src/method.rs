@@ -3,7 +3,7 @@
 use core::fmt;
 use core::str::FromStr;
 
-use crate::Error;
+use crate::{DEFAULT_ALPHA, Error, Scaling};
 
 /// An isolation method of the paper (§3.1, §3.2, §4.1, §4.2).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -19,8 +19,12 @@ pub enum Method {
 }
 
 impl Method {
-    /// All four, in the order of [`Method::index`].
-    pub const ALL: [Method; 4] = [Method::MahaPr, Method::MahaTr, Method::RbePr, Method::RbeTr];
+    /// How many methods there are: the length of every per-method array.
+    pub const COUNT: usize = 4;
+
+    /// All of them, in the order of [`Method::index`].
+    pub const ALL: [Method; Method::COUNT] =
+        [Method::MahaPr, Method::MahaTr, Method::RbePr, Method::RbeTr];
 
     /// The method's name: `maha-pr`, `maha-tr`, `rbe-pr` or `rbe-tr`.
     pub const fn as_str(self) -> &'static str {
@@ -32,7 +36,7 @@ impl Method {
         }
     }
 
-    /// Position in [`Method::ALL`] (0..4).
+    /// Position in [`Method::ALL`] (`0..Method::COUNT`).
     pub const fn index(self) -> usize {
         match self {
             Method::MahaPr => 0,
@@ -45,6 +49,32 @@ impl Method {
     /// Distance-based (Maha-Pr, Maha-Tr) rather than reconstruction-based (RBE-Pr, RBE-Tr).
     pub const fn is_distance(self) -> bool {
         matches!(self, Method::MahaPr | Method::MahaTr)
+    }
+
+    /// The α of this method's Bayesian bank (eq 42): `distance_alpha` (the model's
+    /// `bayes.alpha_distance`) for the distance methods, [`DEFAULT_ALPHA`] for the
+    /// reconstruction-based ones, whose scaled errors are used as the paper's §5 gives them.
+    pub const fn bank_alpha(self, distance_alpha: f64) -> f64 {
+        if self.is_distance() {
+            distance_alpha
+        } else {
+            DEFAULT_ALPHA
+        }
+    }
+
+    /// How this method's errors are scaled before the bank (eq 41, docs/method.md): the
+    /// distances of Maha-Pr and Maha-Tr by their mean fault-free values (`n` each), the
+    /// reconstruction errors by the sample's second-smallest error.
+    pub const fn scaling<'a>(
+        self,
+        mean_distance_maha_pr: &'a [f64],
+        mean_distance_maha_tr: &'a [f64],
+    ) -> Scaling<'a> {
+        match self {
+            Method::MahaPr => Scaling::ByMean(mean_distance_maha_pr),
+            Method::MahaTr => Scaling::ByMean(mean_distance_maha_tr),
+            Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
+        }
     }
 }
 

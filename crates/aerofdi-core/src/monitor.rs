@@ -47,7 +47,7 @@
 //! advances. Finite but absurd readings are clamped at [`MAX_STANDARD_SCORE`](crate::MAX_STANDARD_SCORE)
 //! standard deviations and are faults like any other. Only wrong slice lengths are errors.
 
-use crate::belief::{BeliefBank, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, Scaling};
+use crate::belief::{BeliefBank, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD};
 use crate::detect::{Detector, DetectorConfig};
 use crate::error::{check_finite, check_len};
 use crate::linalg::dot;
@@ -243,7 +243,7 @@ pub struct Diagnosis {
     pub events: Events,
     /// `i_F` and `Â` of each method on this sample (on the reconstructed residual while faults
     /// are declared, among the undeclared sensors), indexed by [`Method::index`].
-    pub isolations: [Option<Isolation>; 4],
+    pub isolations: [Option<Isolation>; Method::COUNT],
 }
 
 impl Diagnosis {
@@ -379,15 +379,11 @@ impl<'s> Monitor<'s> {
         }
         config.validate()?;
         let detector = Detector::new(config.detector)?;
-        let alpha = if config.method.is_distance() {
-            config.alpha
-        } else {
-            DEFAULT_ALPHA
-        };
+        let alpha = config.method.bank_alpha(config.alpha);
         let (model_buf, rest) = storage.split_at_mut(Model::storage_len(n, m));
         let (frame_buf, rest) = rest.split_at_mut(Frame::len(n, m));
         let (bank_buf, rest) = rest.split_at_mut(n);
-        let (errors, rest) = rest.split_at_mut(4 * n);
+        let (errors, rest) = rest.split_at_mut(Method::COUNT * n);
         let (mean_pr, rest) = rest.split_at_mut(n);
         let (mean_tr, rest) = rest.split_at_mut(n);
         let (thresholds, rest) = rest.split_at_mut(2 * n);
@@ -462,7 +458,7 @@ impl<'s> Monitor<'s> {
             declared: None,
             declarations: self.declarations(false),
             events: Events::default(),
-            isolations: [None; 4],
+            isolations: [None; Method::COUNT],
         };
         diagnosis.declared = diagnosis.declarations.as_slice().first().copied();
         if diagnosis.skipped {
@@ -534,11 +530,7 @@ impl<'s> Monitor<'s> {
             && diagnosis.isolation(chosen).is_some()
             && let Some(errors) = self.state.errors.chunks_exact(n).nth(chosen.index())
         {
-            let scaling = match chosen {
-                Method::MahaPr => Scaling::ByMean(self.mean_maha_pr),
-                Method::MahaTr => Scaling::ByMean(self.mean_maha_tr),
-                Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
-            };
+            let scaling = chosen.scaling(self.mean_maha_pr, self.mean_maha_tr);
             self.bank.update(errors, scaling)?;
         }
         if let Some(sensor) = self.bank.declared() {
@@ -783,7 +775,7 @@ impl<'s> Monitor<'s> {
 
     /// Declared sensors get an infinite error (the bank cannot pick them) and, where a method
     /// isolated one, the isolation moves to the undeclared sensor with the smallest error.
-    fn mask_declared(&mut self, isolations: &mut [Option<Isolation>; 4]) {
+    fn mask_declared(&mut self, isolations: &mut [Option<Isolation>; Method::COUNT]) {
         let n = self.model.n;
         let declared = &self.declared.sensors[..self.declared.len];
         for (method, (errors, slot)) in Method::ALL.into_iter().zip(

@@ -21,6 +21,7 @@ pub mod output;
 pub mod report;
 pub mod stream;
 
+pub use aerofdi_core::Method;
 pub use config::Config;
 pub use data::Flight;
 pub use error::{Error, Result};

@@ -1,6 +1,6 @@
 //! The streaming monitor: a flight's rows in (a CSV file or a live telemetry pipe, read row by
 //! row; a ULog, DataFlash or Parquet file, read whole through the log readers), one diagnosis of
-//! the core's [`Monitor`] out per row, as JSON lines or as events only.
+//! the core's [`Monitor`](aerofdi_core::Monitor) out per row, as JSON lines or as events only.
 //!
 //! Every row is read exactly as `fit` reads it (one [`Plan`] of the model's configuration):
 //! each signal from its `source` column, converted by its `scale` and `offset`, the sample rule
@@ -148,12 +148,10 @@ pub fn monitor_csv(
         for ((v, &c), w) in values.iter_mut().zip(&cols).zip(&plan.wanted) {
             *v = w.source.convert(header.number(&record, c).map_err(err)?);
         }
-        let used = model.sample_rule.as_ref().is_none_or(|rule| {
-            rule.conditions
-                .iter()
-                .zip(&plan.rule)
-                .all(|(cond, &i)| cond.holds(values[i]))
-        });
+        let used = model
+            .sample_rule
+            .as_ref()
+            .is_none_or(|rule| rule.holds(&plan.rule, |i| values[i]));
         let line = record.position().map_or(0, |p| p.line());
         let row = Row {
             time,

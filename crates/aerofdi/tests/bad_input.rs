@@ -392,6 +392,30 @@ fn a_parquet_footer_with_a_negative_offset_is_an_error_not_a_panic() {
 }
 
 #[test]
+fn a_parquet_page_that_overflows_the_decoder_is_an_error_not_a_panic() {
+    // Found by the `parquet` fuzz target (kept as one of its seeds): a run-length header in a
+    // data page makes the parquet crate shift left with overflow (a panic where overflow checks
+    // are on, as in tests and fuzzing); the reader's guard names the file instead.
+    let bytes = include_bytes!("../../../fuzz/seeds/parquet/rle_shift_overflow.parquet");
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(dir.path(), "rle.parquet", bytes);
+    let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
+    let msg = read_error(&path, &text);
+    assert!(
+        msg.contains("rle.parquet") && msg.contains("Parquet"),
+        "{msg}"
+    );
+    // `inspect` reads the first row's values, through the same guard (found by the next run).
+    let msg = aerofdi::data::inspect::inspect(&path)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("rle.parquet") && msg.contains("Parquet"),
+        "{msg}"
+    );
+}
+
+#[test]
 fn a_short_ulog_message_after_an_unknown_one_is_still_found() {
     // Found by the `ulog` fuzz target: the parser skips messages of unknown types, then indexed
     // an empty parameter (`P`) message out of bounds.

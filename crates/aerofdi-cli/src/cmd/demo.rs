@@ -69,6 +69,7 @@ fn finish(out: &Path, model: &Path, validation: &[PathBuf], total: Instant) -> a
         model: model.to_path_buf(),
         flights: validation.to_vec(),
         out: report.clone(),
+        png: false,
         campaign: evaluate::CampaignArgs::default(),
     })?;
     done(started)?;

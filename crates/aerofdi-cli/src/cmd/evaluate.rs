@@ -20,6 +20,9 @@ pub struct Args {
     /// Output directory (CSV files, SVG figures, report.html).
     #[arg(long)]
     pub out: PathBuf,
+    /// Also write every figure as PNG (1280 × 800 px for the campaign figures) into `OUT/png/`.
+    #[arg(long)]
+    pub png: bool,
     #[command(flatten)]
     pub campaign: CampaignArgs,
 }
@@ -127,8 +130,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     // The folder is written whole: an interrupted run leaves the previous one (or none).
     let reporting = Instant::now();
     let staged = StagedDir::new(&args.out)?;
-    let files = aerofdi::report::html::write_report(&evaluation, &model, staged.path())
-        .map_err(|e| staged.relocate(e))?;
+    let options = aerofdi::report::html::ReportOptions { png: args.png };
+    let files =
+        aerofdi::report::html::write_report_with(&evaluation, &model, staged.path(), options)
+            .map_err(|e| staged.relocate(e))?;
     staged.commit()?;
     let report_s = reporting.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -143,9 +148,10 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         say!("{}", f.segments_summary(model.config.data.segment_gap_s))?;
     }
     say!(
-        "{} sensor(s) x {} amplitudes x 4 methods",
+        "{} sensor(s) x {} amplitudes x {} methods",
         evaluation.faults.len(),
-        settings.amplitudes
+        settings.amplitudes,
+        aerofdi_core::Method::COUNT
     )?;
     if let Some(t) = &evaluation.timings {
         say!(

@@ -7,7 +7,7 @@
 //! |---|---|---|---|
 //! | Maha-Pr | `min(e_i⁺, e_i⁻)`, eq 13–14 | eq 15–16 | `r_{i_F}`, eq 19 |
 //! | Maha-Tr | `min(e_ρi⁺, e_ρi⁻)`, eq 32–33 | eq 34, 16 | `r_{i_F}`, eq 35 |
-//! | RBE-Pr | `‖r − w_i f̂_i‖`, eq 20–21 | eq 22 | `f̂_{i_F}`, eq 21 (eq 23 read as in the method notes) |
+//! | RBE-Pr | `‖r − w_i f̂_i‖`, eq 20–21 | eq 22 | `f̂_{i_F}`, eq 21 (eq 23 read as in docs/method.md) |
 //! | RBE-Tr | `‖ρ − w_ρi f̂_i‖`, eq 36–37 | eq 38 | `f̂_{i_F}`, eq 39 |
 //!
 //! `Â` is also returned de-normalised, `σ_{i_F} Â` (eq 45). Every method is O(n²) per sample.
@@ -118,7 +118,7 @@ impl Model<'_> {
         &self,
         frame: &Frame<'_>,
         errors: &mut [f64],
-    ) -> Result<[Option<Isolation>; 4], Error> {
+    ) -> Result<[Option<Isolation>; Method::COUNT], Error> {
         self.isolate_all_projecting(frame, errors, None)
     }
 
@@ -130,10 +130,10 @@ impl Model<'_> {
         frame: &Frame<'_>,
         errors: &mut [f64],
         projections: Option<&mut [f64]>,
-    ) -> Result<[Option<Isolation>; 4], Error> {
+    ) -> Result<[Option<Isolation>; Method::COUNT], Error> {
         self.check_frame(frame)?;
         let n = self.n;
-        check_len("errors", errors, 4 * n)?;
+        check_len("errors", errors, Method::COUNT * n)?;
         if let Some(p) = projections.as_deref() {
             check_len("projections", p, n)?;
         }
@@ -149,9 +149,9 @@ impl Model<'_> {
                 tr,
             ]
         } else {
-            [None; 4]
+            [None; Method::COUNT]
         };
-        let mut out = [None; 4];
+        let mut out = [None; Method::COUNT];
         for (((method, sensor), slot), errors) in Method::ALL
             .into_iter()
             .zip(sensors)
@@ -174,15 +174,15 @@ impl Model<'_> {
         frame: &Frame<'_>,
         errors: &mut [f64],
         projections: &mut [f64],
-    ) -> Result<[Option<Isolation>; 4], Error> {
+    ) -> Result<[Option<Isolation>; Method::COUNT], Error> {
         self.check_frame(frame)?;
         let n = self.n;
-        check_len("errors", errors, 4 * n)?;
+        check_len("errors", errors, Method::COUNT * n)?;
         check_len("projections", projections, n)?;
         let (maha_pr, rest) = errors.split_at_mut(n);
         let (maha_tr, rest) = rest.split_at_mut(n);
         let (rbe_pr, rbe_tr) = rest.split_at_mut(n);
-        let mut out = [None; 4];
+        let mut out = [None; Method::COUNT];
         if frame.validity == Validity::Finite {
             let tr = transformed_both(self, frame, maha_tr, rbe_tr, Some(projections));
             let sensor = match method {

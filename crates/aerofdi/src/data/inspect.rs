@@ -205,6 +205,11 @@ fn csv(path: &Path) -> Result<String> {
 
 #[cfg(feature = "parquet")]
 fn parquet(path: &Path) -> Result<String> {
+    crate::data::parquet::guarded(path, || parquet_unguarded(path))
+}
+
+#[cfg(feature = "parquet")]
+fn parquet_unguarded(path: &Path) -> Result<String> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
     let fail = |e: parquet::errors::ParquetError| Error::Data {
         path: path.to_path_buf(),

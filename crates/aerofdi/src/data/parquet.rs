@@ -76,15 +76,19 @@ fn pq_data_error(
 
 /// The time column and the raw columns of `plan`, by column name.
 pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
-    // A guard for the third-party decoder on untrusted bytes: a panic on a corrupt file becomes
-    // this file's error instead of ending the program.
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| read_columns(path, plan)))
-        .unwrap_or_else(|_| {
-            Err(Error::Data {
-                path: path.to_path_buf(),
-                message: "the Parquet reader failed on this file (corrupt data)".into(),
-            })
+    guarded(path, || read_columns(path, plan))
+}
+
+/// Runs `read` on the untrusted bytes of `path` with a guard for the third-party decoder: a
+/// panic inside it (the parquet crate asserts, or overflows with overflow checks on, on some
+/// corrupt files) becomes this file's error instead of ending the program.
+pub(crate) fn guarded<T>(path: &Path, read: impl FnOnce() -> Result<T>) -> Result<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(read)).unwrap_or_else(|_| {
+        Err(Error::Data {
+            path: path.to_path_buf(),
+            message: "the Parquet reader failed on this file (corrupt data)".into(),
         })
+    })
 }
 
 fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {

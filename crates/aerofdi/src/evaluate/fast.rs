@@ -1,4 +1,4 @@
-//! The projection fast path of the offline campaign (method notes, "Campaigns").
+//! The projection fast path of the offline campaign (docs/method.md, "Evaluation").
 //!
 //! A step of normalised size `a` on sensor `i` gives `r = r₀ + a·w_i` and `ρ = ρ₀ + a·w_ρi`
 //! (eq 6, 25–26). Every quantity the four isolators compare is linear or quadratic in `a`:
@@ -23,6 +23,7 @@
 //! rounding (an exact tie, in real data practically never). The tests check exact agreement of the
 //! decisions away from such near-ties and count them.
 
+use aerofdi_core::Method;
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
@@ -79,7 +80,7 @@ pub struct Projections {
 
 /// The decisions of the four methods on one sample, in `Method::ALL` order: the isolated sensor
 /// and the normalised amplitude estimate `Â` (de-normalise with σ, eq 45).
-pub type Decisions = [Option<(usize, f64)>; 4];
+pub type Decisions = [Option<(usize, f64)>; Method::COUNT];
 
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -232,7 +233,7 @@ impl Projector {
     pub fn isolate(&self, proj: &Projections, s: usize, i: usize, a: f64) -> Decisions {
         let n = self.n;
         if i >= n || s >= proj.len() || proj.n != n {
-            return [None; 4];
+            return [None; Method::COUNT];
         }
         let row = s * n..(s + 1) * n;
         let gi = i * n..(i + 1) * n;
@@ -248,7 +249,7 @@ impl Projector {
             &self.g_mp[gi.clone()],
             &self.w_col[gi],
         );
-        let mut out: Decisions = [None; 4];
+        let mut out: Decisions = [None; Method::COUNT];
         let r_norm2 = proj.r_norm2[s] + a * (2.0 * self.w_norm[i] * p0[i] + a * self.ww[i]);
         let maha2 = proj.maha2[s] + a * (2.0 * self.w_norm[i] * c0[i] + a * self.wsw[i]);
         let rho_norm2 =
@@ -330,11 +331,15 @@ impl Scratch {
 
 impl Projector {
     /// Scores a step on sensor `i` for every amplitude of `amps` (sensor's unit) on the samples
-    /// `samples` of `proj`, adding to `tally[k * 4 + method]`. The decisions are those of
+    /// `samples` of `proj`, adding to `tally[k * Method::COUNT + method]`. The decisions are those of
     /// [`Projector::isolate`], computed with the very same expressions, but with the amplitudes
     /// in the innermost loop (so that it vectorises) and only asking whether sensor `i` wins:
     /// with ties to the lowest index, `i` wins an argmax iff every `j < i` scores strictly less
     /// and every `j > i` no more (and the reverse for Maha-Pr's argmin). O(n) per amplitude.
+    ///
+    /// The only `unsafe` of the workspace: the calls into the kernels compiled for AVX-512F and
+    /// AVX2, each after checking the CPU has the feature.
+    #[allow(unsafe_code)]
     pub fn score(
         &self,
         proj: &Projections,
@@ -345,7 +350,11 @@ impl Projector {
         tally: &mut [Tally],
     ) -> Result<()> {
         let len = amps.len();
-        if i >= self.n || proj.n != self.n || tally.len() != len * 4 || samples.end > proj.len() {
+        if i >= self.n
+            || proj.n != self.n
+            || tally.len() != len * Method::COUNT
+            || samples.end > proj.len()
+        {
             return Err(Error::Evaluate(format!(
                 "scoring sensor {i} of {} on samples {samples:?} of {} with {len} amplitudes \
                  and {} tallies",
@@ -513,7 +522,7 @@ impl Projector {
                 ];
                 for (m, (won, estimate)) in estimates.into_iter().enumerate() {
                     if won {
-                        let t = &mut tally[k * 4 + m];
+                        let t = &mut tally[k * Method::COUNT + m];
                         t.isolated += 1;
                         // RFRE is undefined for A = 0 (an odd number of amplitudes).
                         if amp != 0.0 {

@@ -18,11 +18,10 @@ pub mod fast;
 pub mod offline;
 pub mod online;
 
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
-use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
+use aerofdi_core::{BeliefBank, Frame, Method};
 
 use self::endtoend::{EndToEndPoint, FalseAlarms};
 use self::fast::Projector;
@@ -121,7 +120,7 @@ pub struct Timings {
     pub endtoend_s: Option<f64>,
     /// Per method (in [`Method::ALL`] order): load + isolate + bank update of one raw sample by
     /// the core, nanoseconds (the best of three passes over the evaluation samples).
-    pub per_sample_ns: [f64; 4],
+    pub per_sample_ns: [f64; Method::COUNT],
 }
 
 /// The results of [`evaluate`].
@@ -422,7 +421,7 @@ pub fn evaluate(
 
     let timings = if settings.measure_time {
         progress("Table 1 timing");
-        let mut per_sample_ns = [0.0; 4];
+        let mut per_sample_ns = [0.0; Method::COUNT];
         for method in Method::ALL {
             per_sample_ns[method.index()] = time_per_sample(&buffers, model, flights, method)?;
         }
@@ -469,18 +468,13 @@ fn time_per_sample(
     let mut frame_buf = vec![0.0; Frame::len(n, m)];
     let mut frame = Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
     let (mut errors, mut bank_buf) = (vec![0.0; n], vec![0.0; n]);
-    let alpha = if method.is_distance() {
-        model.bayes.alpha_distance
-    } else {
-        DEFAULT_ALPHA
-    };
+    let alpha = method.bank_alpha(model.bayes.alpha_distance);
     let mut bank =
         BeliefBank::new(&mut bank_buf, alpha, model.bayes.threshold).map_err(core_error)?;
-    let scaling = match method {
-        Method::MahaPr => Scaling::ByMean(&model.calibration.mean_distance_maha_pr),
-        Method::MahaTr => Scaling::ByMean(&model.calibration.mean_distance_maha_tr),
-        Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
-    };
+    let scaling = method.scaling(
+        &model.calibration.mean_distance_maha_pr,
+        &model.calibration.mean_distance_maha_tr,
+    );
     let mut best = f64::INFINITY;
     for _ in 0..3 {
         let mut count = 0usize;
@@ -506,15 +500,6 @@ fn time_per_sample(
     Ok(best)
 }
 
-/// `f64` formatted for the CSV files: shortest round-trip text, deterministic.
-fn num(v: f64) -> String {
-    format!("{v}")
-}
-
-fn opt(v: Option<f64>) -> String {
-    v.map(num).unwrap_or_default()
-}
-
 impl Evaluation {
     /// The name of sensor `i` in the campaign.
     pub fn sensor_name(&self, i: usize) -> &str {
@@ -522,108 +507,6 @@ impl Evaluation {
             .iter()
             .find(|f| f.sensor == i)
             .map_or("?", |f| f.name.as_str())
-    }
-
-    /// `offline.csv`: `method,sensor,amplitude,fip_percent,rfre_percent`.
-    pub fn offline_csv(&self) -> String {
-        let mut out = String::from("method,sensor,amplitude,fip_percent,rfre_percent\n");
-        for p in &self.offline {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{}",
-                p.method,
-                self.sensor_name(p.sensor),
-                num(p.amplitude),
-                num(p.fip_percent()),
-                opt(p.rfre_percent())
-            );
-        }
-        out
-    }
-
-    /// `online.csv`: `method,sensor,amplitude,mean_delay_s,isolated_percent,wrong_percent`.
-    pub fn online_csv(&self) -> Option<String> {
-        let points = self.online.as_ref()?;
-        let mut out =
-            String::from("method,sensor,amplitude,mean_delay_s,isolated_percent,wrong_percent\n");
-        for p in points {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{}",
-                p.method,
-                self.sensor_name(p.sensor),
-                num(p.amplitude),
-                opt(p.mean_delay_s()),
-                num(p.isolated_percent()),
-                num(p.wrong_percent())
-            );
-        }
-        Some(out)
-    }
-
-    /// `endtoend.csv`: `method,sensor,amplitude,onsets,correct_percent,wrong_percent,
-    /// missed_percent,mean_detection_delay_s,mean_delay_s` (delays empty when none).
-    pub fn endtoend_csv(&self) -> Option<String> {
-        let points = self.endtoend.as_ref()?;
-        let mut out = String::from(
-            "method,sensor,amplitude,onsets,correct_percent,wrong_percent,missed_percent,\
-             mean_detection_delay_s,mean_delay_s\n",
-        );
-        for p in points {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{},{},{},{},{}",
-                p.method,
-                self.sensor_name(p.sensor),
-                num(p.amplitude),
-                p.onsets,
-                num(p.correct_percent()),
-                num(p.wrong_percent()),
-                num(p.missed_percent()),
-                opt(p.mean_detection_delay_s()),
-                opt(p.mean_delay_s())
-            );
-        }
-        Some(out)
-    }
-
-    /// `false_alarms.csv`: `method,flight_hours,detections,declarations,declarations_per_hour`.
-    pub fn false_alarms_csv(&self) -> Option<String> {
-        let rows = self.false_alarms.as_ref()?;
-        let mut out =
-            String::from("method,flight_hours,detections,declarations,declarations_per_hour\n");
-        for r in rows {
-            let _ = writeln!(
-                out,
-                "{},{},{},{},{}",
-                r.method,
-                num(r.flight_hours),
-                r.detections,
-                r.declarations,
-                num(r.declarations_per_hour())
-            );
-        }
-        Some(out)
-    }
-
-    /// `traces.csv`: `method,sensor,amplitude,onset_time_s,time_s,belief` (time since the onset).
-    pub fn traces_csv(&self) -> String {
-        let mut out = String::from("method,sensor,amplitude,onset_time_s,time_s,belief\n");
-        for t in &self.traces {
-            for &(time, belief) in &t.points {
-                let _ = writeln!(
-                    out,
-                    "{},{},{},{},{},{}",
-                    t.method,
-                    self.sensor_name(t.sensor),
-                    num(t.amplitude),
-                    num(t.onset_time),
-                    num(time),
-                    num(belief)
-                );
-            }
-        }
-        out
     }
 
     /// The FIP curve of `method` on sensor `i`: `(A, FIP)` by increasing `A`.
@@ -646,65 +529,5 @@ impl Evaluation {
             }
         }
         rows
-    }
-
-    /// `min_amplitude.csv`: `sensor,method,level_percent,negative,positive` (empty: never).
-    pub fn min_amplitude_csv(&self, level: f64) -> String {
-        let mut out = String::from("sensor,method,level_percent,negative,positive\n");
-        for (i, method, neg, pos) in self.min_amplitudes(level) {
-            let _ = writeln!(
-                out,
-                "{},{method},{},{},{}",
-                self.sensor_name(i),
-                num(level),
-                opt(neg.map(|a| -a)),
-                opt(pos)
-            );
-        }
-        out
-    }
-
-    /// `table1.csv`: `method,model_storage_f64,state_f64,ns_per_sample` (empty without timing).
-    pub fn table1_csv(&self) -> String {
-        let mut out = String::from("method,model_storage_f64,state_f64,ns_per_sample\n");
-        for method in Method::ALL {
-            let ns = self
-                .timings
-                .as_ref()
-                .map(|t| format!("{:.1}", t.per_sample_ns[method.index()]));
-            let _ = writeln!(
-                out,
-                "{method},{},{},{}",
-                self.storage.0,
-                self.storage.1,
-                ns.unwrap_or_default()
-            );
-        }
-        out
-    }
-
-    /// Writes the CSV files into `dir` (created if needed) and returns their paths.
-    pub fn write_csv(&self, dir: &Path) -> Result<Vec<PathBuf>> {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let mut files = vec![
-            ("offline.csv", Some(self.offline_csv())),
-            ("online.csv", self.online_csv()),
-            ("endtoend.csv", self.endtoend_csv()),
-            ("false_alarms.csv", self.false_alarms_csv()),
-            ("min_amplitude.csv", Some(self.min_amplitude_csv(80.0))),
-            ("table1.csv", Some(self.table1_csv())),
-        ];
-        if self.online.is_some() {
-            files.push(("traces.csv", Some(self.traces_csv())));
-        }
-        let mut written = Vec::new();
-        for (name, text) in files {
-            if let Some(text) = text {
-                let path = dir.join(name);
-                std::fs::write(&path, text).map_err(|e| Error::io(&path, e))?;
-                written.push(path);
-            }
-        }
-        Ok(written)
     }
 }

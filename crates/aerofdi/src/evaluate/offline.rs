@@ -81,13 +81,13 @@ pub fn campaign(
         .par_iter()
         .map_init(Scratch::default, |scratch, &(f, c)| {
             let (sensor, amps) = &faults[f];
-            let mut tally = vec![Tally::default(); amps.len() * 4];
+            let mut tally = vec![Tally::default(); amps.len() * Method::COUNT];
             let range = c * CHUNK..((c + 1) * CHUNK).min(samples);
             projector.score(proj, range, *sensor, amps, scratch, &mut tally)?;
             Ok(tally)
         })
         .collect::<Result<_>>()?;
-    let mut points = Vec::with_capacity(faults.iter().map(|(_, a)| a.len() * 4).sum());
+    let mut points = Vec::with_capacity(faults.iter().map(|(_, a)| a.len() * Method::COUNT).sum());
     for (f, (sensor, amps)) in faults.iter().enumerate() {
         for (k, &amplitude) in amps.iter().enumerate() {
             for (m, method) in Method::ALL.into_iter().enumerate() {
@@ -101,8 +101,8 @@ pub fn campaign(
                 };
                 // Chunk order: the same sums whatever the threads did.
                 for part in &partials[f * chunks..(f + 1) * chunks] {
-                    point.isolated += part[k * 4 + m].isolated;
-                    point.relative_error_sum += part[k * 4 + m].error_sum;
+                    point.isolated += part[k * Method::COUNT + m].isolated;
+                    point.relative_error_sum += part[k * Method::COUNT + m].error_sum;
                 }
                 points.push(point);
             }

@@ -24,7 +24,7 @@
 //! The residuals are the fault-free flight's minus the bias the monitor tracks on it up to the
 //! onset, then frozen (the bank runs), as the online monitor's isolators see them.
 
-use aerofdi_core::{BeliefBank, DEFAULT_ALPHA, Frame, Method, Scaling};
+use aerofdi_core::{BeliefBank, Frame, Method};
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
@@ -234,16 +234,8 @@ impl<'a> Runner<'a> {
             )));
         }
         let a = amplitude / self.std_x[sensor];
-        let alpha = if method.is_distance() {
-            self.alpha_distance
-        } else {
-            DEFAULT_ALPHA
-        };
-        let scaling = match method {
-            Method::MahaPr => Scaling::ByMean(self.mean_maha_pr),
-            Method::MahaTr => Scaling::ByMean(self.mean_maha_tr),
-            Method::RbePr | Method::RbeTr => Scaling::BySecondSmallest,
-        };
+        let alpha = method.bank_alpha(self.alpha_distance);
+        let scaling = method.scaling(self.mean_maha_pr, self.mean_maha_tr);
         let mut frame = Frame::new(n, self.m, &mut buf.frame).map_err(core_error)?;
         let mut bank = BeliefBank::new(&mut buf.bank, alpha, self.threshold).map_err(core_error)?;
         let (mut delay, mut wrong) = (None, false);

@@ -9,7 +9,7 @@ use crate::error::{Error, Result};
 use crate::evaluate::{Evaluation, Fault};
 
 /// One colour per method, in [`Method::ALL`] order.
-pub const METHOD_COLORS: [RGBColor; 4] = [
+pub const METHOD_COLORS: [RGBColor; Method::COUNT] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -120,7 +120,7 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
 }
 
 /// Line width per method in the FIP figures: Maha-Tr is drawn wide under RBE-Tr, since the two
-/// isolate alike (method notes) and their FIP curves coincide.
+/// isolate alike (docs/method.md) and their FIP curves coincide.
 fn method_width(m: Method) -> u32 {
     if m == Method::MahaTr { 5 } else { 2 }
 }

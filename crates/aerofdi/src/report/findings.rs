@@ -48,7 +48,7 @@ pub struct SensorRow {
     pub unit: String,
     pub max_fault: f64,
     /// In [`Method::ALL`] order.
-    pub cells: [Cell; 4],
+    pub cells: [Cell; Method::COUNT],
     /// The best method(s) of the row, see [`best_methods`].
     pub best: Vec<Method>,
 }
@@ -58,7 +58,7 @@ pub struct SensorRow {
 pub struct Summary {
     pub rows: Vec<SensorRow>,
     /// False declarations per flight hour on the clean flights, per method; `None`: not run.
-    pub false_declarations_per_hour: Option<[f64; 4]>,
+    pub false_declarations_per_hour: Option<[f64; Method::COUNT]>,
 }
 
 /// A sensor that needs attention, with the number that shows it.
@@ -174,7 +174,7 @@ pub fn min_amplitude_both_signs(ev: &Evaluation, method: Method, fault: &Fault) 
 
 /// The best method(s) of a row: the smallest amplitude isolated at ≥ [`FIP_LEVEL`] % on both
 /// signs; where none reaches it, the highest FIP at `±A_M`; ties are broken by the mean delay.
-pub fn best_methods(cells: &[Cell; 4]) -> Vec<Method> {
+pub fn best_methods(cells: &[Cell; Method::COUNT]) -> Vec<Method> {
     let key = |c: &Cell| {
         (
             c.min_amplitude.unwrap_or(f64::INFINITY),
@@ -243,7 +243,7 @@ fn endtoend_at_max(ev: &Evaluation, method: Method, f: &Fault) -> Option<f64> {
 }
 
 /// Cosine between the fault directions of sensors `i` and `j` in the transformed residual space
-/// (`w_ρ = T w`), the quantity Maha-Tr and RBE-Tr isolate by (method notes).
+/// (`w_ρ = T w`), the quantity Maha-Tr and RBE-Tr isolate by (docs/method.md).
 fn transformed_directions(model: &Model) -> Vec<Vec<f64>> {
     let n = model.n_x();
     let w = model.w();
@@ -433,7 +433,7 @@ fn large_faults_isolated(summary: &Summary) -> PaperFinding {
         }
         full_rows += usize::from(row_full);
     }
-    let total = 4 * summary.rows.len();
+    let total = Method::COUNT * summary.rows.len();
     let evidence = if full == total {
         format!(
             "at ±A_M every method isolates the faulty sensor on 100 % of the samples, on all {} \
@@ -563,8 +563,8 @@ fn rbe_tr_fastest(ev: &Evaluation) -> PaperFinding {
             evidence: "the online campaign was skipped".into(),
         };
     }
-    let mut fastest = [0usize; 4];
-    let mut delay_sums = [(0.0, 0usize); 4];
+    let mut fastest = [0usize; Method::COUNT];
+    let mut delay_sums = [(0.0, 0usize); Method::COUNT];
     for f in &ev.faults {
         let delays = Method::ALL.map(|m| medium_large_delay(ev, m, f));
         let best = delays

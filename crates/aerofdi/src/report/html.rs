@@ -64,14 +64,34 @@ pub fn figures(ev: &Evaluation, model: &Model) -> Result<Vec<(String, String)>> 
     Ok(out)
 }
 
+/// What [`write_report_with`] writes besides the CSV files, the SVG figures and `report.html`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct ReportOptions {
+    /// PNG versions of the figures in `png/` (needs the cargo feature `png`).
+    pub png: bool,
+}
+
 /// Writes the CSV files, the SVG figures and `report.html` into `dir`; returns the paths.
 pub fn write_report(ev: &Evaluation, model: &Model, dir: &Path) -> Result<Vec<PathBuf>> {
+    write_report_with(ev, model, dir, ReportOptions::default())
+}
+
+/// [`write_report`] with `options`.
+pub fn write_report_with(
+    ev: &Evaluation,
+    model: &Model,
+    dir: &Path,
+    options: ReportOptions,
+) -> Result<Vec<PathBuf>> {
     let mut written = ev.write_csv(dir)?;
     let figs = figures(ev, model)?;
     for (name, svg) in &figs {
         let path = dir.join(name);
         std::fs::write(&path, svg).map_err(|e| Error::io(&path, e))?;
         written.push(path);
+    }
+    if options.png {
+        written.extend(png_figures(&figs, dir)?);
     }
     let csv: Vec<String> = written
         .iter()
@@ -82,6 +102,19 @@ pub fn write_report(ev: &Evaluation, model: &Model, dir: &Path) -> Result<Vec<Pa
     std::fs::write(&path, report_html(ev, model, &figs, &csv)).map_err(|e| Error::io(&path, e))?;
     written.push(path);
     Ok(written)
+}
+
+#[cfg(feature = "png")]
+fn png_figures(figs: &[(String, String)], dir: &Path) -> Result<Vec<PathBuf>> {
+    super::png::write_pngs(figs, dir)
+}
+
+#[cfg(not(feature = "png"))]
+fn png_figures(_figs: &[(String, String)], dir: &Path) -> Result<Vec<PathBuf>> {
+    Err(Error::Output {
+        path: dir.join("png"),
+        message: "this build of aerofdi has no PNG support (cargo feature `png`)".into(),
+    })
 }
 
 /// A clickable figure: a thumbnail that a click turns into a large overlay (a hidden checkbox,
@@ -120,7 +153,7 @@ dl.prov{display:grid;grid-template-columns:max-content 1fr;gap:1px 10px;margin:4
 dl.prov dt{font-weight:bold}dl.prov dd{margin:0}ul.att li,ul.paper li{margin:2px 0}\
 .holds-yes{color:#17602a}.holds-no{color:#a01818}.holds-part{color:#8a5a00}";
 
-/// The report page; `figs` from [`figures`], `csv` the names of the CSV files beside it.
+/// The report page; `figs` from [`figures()`], `csv` the names of the CSV files beside it.
 pub fn report_html(
     ev: &Evaluation,
     model: &Model,
@@ -449,7 +482,7 @@ fn table1(h: &mut String, ev: &Evaluation, model: &Model) {
         h,
         "<h2 id=\"table1\">Computational cost (Table 1, measured)</h2>\n<p>n = {n} sensors, m = \
          {m} inputs. This implementation is O(n² + nm) per sample for all four methods (Maha-Pr \
-         uses the precomputed S_r⁻¹w̄_j, method notes). Storage in f64 values: the prepared model \
+         uses the precomputed S_r⁻¹w̄_j, see docs/method.md in the aerofdi repository). Storage in f64 values: the prepared model \
          (aerofdi-core <code>Model::storage_len</code>) and the per-sample state (the residual \
          frame <code>Frame::len</code>, the errors and the bank's log-odds). Time: load of one raw \
          sample + isolation + bank update by the core, best of three passes over the evaluation \

@@ -2,10 +2,13 @@
 //! Fig. 3), SVG figures, the fit report and the campaign report with its findings.
 
 pub mod campaign_figures;
+mod csv;
 pub mod figures;
 pub mod findings;
 pub mod fit_report;
 pub mod html;
+#[cfg(feature = "png")]
+pub mod png;
 mod summary_table;
 
 use std::fmt::Write;

@@ -79,6 +79,7 @@ pub fn write(h: &mut String, summary: &Summary, window_s: f64) {
         .rows
         .iter()
         .any(|r| r.cells.iter().any(|c| c.endtoend_correct_percent.is_some()));
+    // Columns per method: FIP at −A_M and +A_M, smallest |A| ≥ 80 %, delay, and the end-to-end one.
     let per_method = if endtoend { 5 } else { 4 };
     h.push_str("<table class=\"sum\" id=\"summary-table\">\n<tr><th class=\"l\" rowspan=\"2\">sensor</th><th rowspan=\"2\">A_M</th>");
     for m in Method::ALL {

@@ -4,12 +4,15 @@
 //!
 //! Every key and its default is documented in the README ("Configuration file").
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
+
+mod rule;
+
+pub use rule::{Comparison, Condition, SampleRule};
 
 /// One aircraft's configuration, as read from a TOML file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -523,144 +526,6 @@ pub fn to_toml(config: &Config) -> Result<String> {
         path: PathBuf::from("<generated>"),
         message: e.to_string(),
     })
-}
-
-/// Comparison operator of a [`Condition`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum Comparison {
-    Greater,
-    GreaterEqual,
-    Less,
-    LessEqual,
-}
-
-impl Comparison {
-    fn symbol(self) -> &'static str {
-        match self {
-            Comparison::Greater => ">",
-            Comparison::GreaterEqual => ">=",
-            Comparison::Less => "<",
-            Comparison::LessEqual => "<=",
-        }
-    }
-}
-
-/// `column op value`, e.g. `Dadc1_tas > 100`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct Condition {
-    pub column: String,
-    pub comparison: Comparison,
-    pub value: f64,
-}
-
-impl Condition {
-    /// True when `x` satisfies the condition; a non-finite comparison (NaN) is false.
-    pub fn holds(&self, x: f64) -> bool {
-        match self.comparison {
-            Comparison::Greater => x > self.value,
-            Comparison::GreaterEqual => x >= self.value,
-            Comparison::Less => x < self.value,
-            Comparison::LessEqual => x <= self.value,
-        }
-    }
-}
-
-/// The sample rule: conditions joined by `and`; a row is used when all of them hold.
-///
-/// Written and read as text, e.g. `"Dadc1_tas > 100 and Dadc1_alt >= 1000"`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SampleRule {
-    pub conditions: Vec<Condition>,
-}
-
-impl SampleRule {
-    /// Parses `column op number [and column op number ...]`.
-    pub fn parse(text: &str) -> std::result::Result<SampleRule, String> {
-        let mut conditions = Vec::new();
-        for part in split_and(text) {
-            let tokens: Vec<&str> = part.split_whitespace().collect();
-            let [column, op, value] = tokens[..] else {
-                return Err(format!(
-                    "sample rule `{text}`: `{part}` is not of the form `column > number`"
-                ));
-            };
-            let comparison = match op {
-                ">" => Comparison::Greater,
-                ">=" => Comparison::GreaterEqual,
-                "<" => Comparison::Less,
-                "<=" => Comparison::LessEqual,
-                _ => {
-                    return Err(format!(
-                        "sample rule `{text}`: unknown comparison `{op}` (use >, >=, < or <=)"
-                    ));
-                }
-            };
-            let value: f64 = value
-                .parse()
-                .map_err(|_| format!("sample rule `{text}`: `{value}` is not a number"))?;
-            if !value.is_finite() {
-                return Err(format!("sample rule `{text}`: `{value}` is not finite"));
-            }
-            conditions.push(Condition {
-                column: column.to_string(),
-                comparison,
-                value,
-            });
-        }
-        if conditions.is_empty() {
-            return Err("sample rule is empty".into());
-        }
-        Ok(SampleRule { conditions })
-    }
-
-    /// The columns the rule reads.
-    pub fn columns(&self) -> impl Iterator<Item = &str> {
-        self.conditions.iter().map(|c| c.column.as_str())
-    }
-}
-
-/// Splits on the word `and` (whitespace-separated), keeping empty parts so that they error.
-fn split_and(text: &str) -> Vec<String> {
-    let mut parts = vec![String::new()];
-    for token in text.split_whitespace() {
-        if token == "and" {
-            parts.push(String::new());
-        } else if let Some(last) = parts.last_mut() {
-            if !last.is_empty() {
-                last.push(' ');
-            }
-            last.push_str(token);
-        }
-    }
-    if parts.len() == 1 && parts[0].is_empty() {
-        parts.clear();
-    }
-    parts
-}
-
-impl fmt::Display for SampleRule {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (k, c) in self.conditions.iter().enumerate() {
-            if k > 0 {
-                f.write_str(" and ")?;
-            }
-            write!(f, "{} {} {}", c.column, c.comparison.symbol(), c.value)?;
-        }
-        Ok(())
-    }
-}
-
-impl Serialize for SampleRule {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> std::result::Result<S::Ok, S::Error> {
-        s.serialize_str(&self.to_string())
-    }
-}
-
-impl<'de> Deserialize<'de> for SampleRule {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        let text = String::deserialize(d)?;
-        SampleRule::parse(&text).map_err(serde::de::Error::custom)
-    }
 }
 
 #[cfg(test)]
