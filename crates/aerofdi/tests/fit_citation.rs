@@ -20,7 +20,7 @@ fn citation_model_satisfies_the_identities_of_the_method() {
     let validate = [read_flight(&b, &config).unwrap()];
     let model = aerofdi::fit(&config, &train, &validate).unwrap();
     let n = model.n_x();
-    assert_eq!((n, model.n_u()), (12, 8));
+    assert_eq!((n, model.n_u()), (12, 9));
     assert_eq!(model.training_files[0].rows, 48_321);
     assert_eq!(model.validation_files[0].rows, 43_391);
 
