@@ -29,6 +29,8 @@ enum Command {
     Inject(cmd::inject::Args),
     /// Fault-injection campaigns on evaluation flights and their report (paper §8–9).
     Evaluate(cmd::evaluate::Args),
+    /// Write a model as C source (`static const` data) for the C ABI of crates/aerofdi-ffi.
+    Export(cmd::export::Args),
     /// Cross-validation by flight: each flight the test flight of a model fitted on the others.
     Crossval(cmd::crossval::Args),
     /// List what a flight file contains (topics/messages/columns, fields, counts, first values).
@@ -68,6 +70,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Monitor(args) => cmd::monitor::run(args),
         Command::Inject(args) => cmd::inject::run(args),
         Command::Evaluate(args) => cmd::evaluate::run(args),
+        Command::Export(args) => cmd::export::run(args),
         Command::Crossval(args) => cmd::crossval::run(args),
         Command::Inspect(args) => cmd::inspect::run(args),
         Command::Convert(args) => cmd::convert::run(args),

@@ -13,6 +13,7 @@ pub mod crossval;
 pub mod data;
 pub mod error;
 pub mod evaluate;
+pub mod export;
 pub mod identify;
 pub mod inject;
 pub mod model;
