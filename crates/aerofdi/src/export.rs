@@ -299,6 +299,12 @@ fn reading(model: &Model, model_path: &Path) -> Result<String> {
 /// file whole (never over the model file); returns their paths.
 pub fn write_c(model: &Model, model_path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
     let source = c_source(model, model_path)?;
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::Output {
+            path: dir.to_path_buf(),
+            message: "is a file: `--c` names the folder for the C files".into(),
+        });
+    }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     for name in [HEADER_FILE, SOURCE_FILE] {
         crate::output::refuse_inputs(&dir.join(name), &[model_path])?;
