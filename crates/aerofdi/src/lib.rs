@@ -13,14 +13,18 @@ pub mod crossval;
 pub mod data;
 pub mod error;
 pub mod evaluate;
+pub mod fleet;
 pub mod identify;
 pub mod inject;
 pub mod model;
 pub mod online;
 pub mod output;
+pub mod owned_monitor;
 pub mod report;
 pub mod stream;
 
+/// The isolation methods, as the `no_std` core names them.
+pub use aerofdi_core::Method;
 pub use config::Config;
 pub use data::Flight;
 pub use error::{Error, Result};

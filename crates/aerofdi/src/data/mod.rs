@@ -11,6 +11,7 @@
 //!
 //! Then the sample rule and its flight-phase persistence ([`phase`]) choose the used rows.
 
+pub mod columns;
 mod csv;
 pub mod dataflash;
 pub mod inspect;

@@ -34,7 +34,7 @@ use crate::model::Model;
 use crate::online::{ModelBuffers, Segments, core_error};
 
 /// What to inject and how to observe it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Settings {
     /// Faulty sensors by name; empty: every sensor with a `max_fault`.
     pub sensors: Vec<String>,
@@ -50,6 +50,7 @@ pub struct Settings {
     /// false alarms (and the traces).
     pub online: bool,
     /// Method of the belief traces (Fig. 10–12: RBE-Pr).
+    #[serde(with = "crate::fleet::method_serde")]
     pub trace_method: Method,
     /// Measure times (Table 1 and the campaign); the outputs are then no longer reproducible.
     pub measure_time: bool,
@@ -71,7 +72,7 @@ impl Default for Settings {
 }
 
 /// One faulty sensor of the campaign.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fault {
     /// Index in model order.
     pub sensor: usize,
@@ -99,7 +100,7 @@ impl Fault {
 }
 
 /// An evaluation flight.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FlightSummary {
     pub path: PathBuf,
     pub rows: usize,
@@ -109,7 +110,7 @@ pub struct FlightSummary {
 }
 
 /// Measured times; only with [`Settings::measure_time`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timings {
     /// The per-sample projections of all flights, seconds.
     pub projections_s: f64,
@@ -125,7 +126,7 @@ pub struct Timings {
 }
 
 /// The results of [`evaluate`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation {
     pub settings: Settings,
     pub faults: Vec<Fault>,

@@ -1,0 +1,260 @@
+//! A monitor that owns its model buffers and its storage, for callers that cannot keep the
+//! borrow of [`aerofdi_core::Monitor`] alive beside it (a Python object, a task sent to another
+//! thread). Row by row it does what `aerofdi monitor` does ([`crate::stream`]): times must
+//! increase, a gap longer than `[data] segment_gap_s` between used rows starts a new segment,
+//! an optional trigger time starts the bank (ideal detection); it returns each row's events.
+
+use std::path::{Path, PathBuf};
+
+use aerofdi_core::{Activation, Method, Monitor};
+
+use crate::data::Flight;
+use crate::error::{Error, Result};
+use crate::model::Model;
+use crate::online::{ModelBuffers, Segments, core_error_in};
+
+/// What happened on a row.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EventKind {
+    /// The detector started the bank.
+    Detected,
+    /// A sensor was declared faulty.
+    Declared,
+    /// A declaration ended.
+    Cleared,
+}
+
+impl EventKind {
+    /// `detected`, `declared` or `cleared`, as in the JSON lines of `aerofdi monitor`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            EventKind::Detected => "detected",
+            EventKind::Declared => "declared",
+            EventKind::Cleared => "cleared",
+        }
+    }
+}
+
+/// One event of the monitor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonitorEvent {
+    /// Time of the row, seconds.
+    pub time: f64,
+    pub kind: EventKind,
+    /// The declared or cleared sensor (model order); none for a detection.
+    pub sensor: Option<usize>,
+    /// The chosen method's amplitude estimate on the declaring row, in the sensor's unit.
+    pub amplitude: Option<f64>,
+    /// For a declaration: the time of the detection (or trigger) that started the bank.
+    pub detected_at: Option<f64>,
+}
+
+/// The core's monitor and the storage it borrows, in one value.
+#[ouroboros::self_referencing]
+struct Core {
+    storage: Vec<f64>,
+    #[borrows(mut storage)]
+    #[covariant]
+    monitor: Monitor<'this>,
+}
+
+/// A monitor of a model that owns everything it uses.
+pub struct OwnedMonitor {
+    core: Core,
+    method: Method,
+    n: usize,
+    m: usize,
+    trigger_at: Option<f64>,
+    segments: Segments,
+    last_time: Option<f64>,
+    detected_at: Option<f64>,
+    /// Names the model in errors.
+    model_path: PathBuf,
+}
+
+impl OwnedMonitor {
+    /// The monitor of `model` (read from `model_path`, for messages) with `method`; with
+    /// `trigger_at`, the bank starts at the first used row at or after that time instead of at
+    /// the detector's first alarm.
+    pub fn new(
+        model: &Model,
+        model_path: &Path,
+        method: Method,
+        trigger_at: Option<f64>,
+    ) -> Result<OwnedMonitor> {
+        if let Some(t) = trigger_at
+            && !t.is_finite()
+        {
+            return Err(Error::Evaluate(format!(
+                "the trigger time must be a finite number of seconds, got {t}"
+            )));
+        }
+        let buffers = ModelBuffers::new(model);
+        let activation = match trigger_at {
+            Some(_) => Activation::External,
+            None => Activation::Detector,
+        };
+        let core = CoreTryBuilder {
+            storage: buffers.monitor_storage(),
+            monitor_builder: |storage: &mut Vec<f64>| {
+                Monitor::new(
+                    &buffers.view(),
+                    &buffers.calibration(),
+                    buffers.monitor_config(method, activation),
+                    storage,
+                )
+                .map_err(core_error_in(model_path))
+            },
+        }
+        .try_build()?;
+        Ok(OwnedMonitor {
+            core,
+            method,
+            n: model.n_x(),
+            m: model.n_u(),
+            trigger_at,
+            segments: Segments::new(model.config.data.segment_gap_s),
+            last_time: None,
+            detected_at: None,
+            model_path: model_path.to_path_buf(),
+        })
+    }
+
+    /// The method whose beliefs decide.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// Segments of used rows begun so far.
+    pub fn segments(&self) -> usize {
+        self.segments.count
+    }
+
+    /// One used row: sensor values `x` and inputs `u` in model order, converted to their units
+    /// (NaN: missing, the row is skipped without changing the state). Returns its events in the
+    /// order of `aerofdi monitor`'s JSON lines: detected, declared, cleared.
+    pub fn step(&mut self, time: f64, x: &[f64], u: &[f64]) -> Result<Vec<MonitorEvent>> {
+        self.row(time, true, x, u)
+    }
+
+    /// One row; a row the sample rule does not use (`used` false) only advances the time.
+    pub fn row(
+        &mut self,
+        time: f64,
+        used: bool,
+        x: &[f64],
+        u: &[f64],
+    ) -> Result<Vec<MonitorEvent>> {
+        let data = |message: String| Error::Data {
+            path: self.model_path.clone(),
+            message,
+        };
+        if x.len() != self.n || u.len() != self.m {
+            return Err(data(format!(
+                "a row has {} sensor and {} input values, the model has {} and {}",
+                x.len(),
+                u.len(),
+                self.n,
+                self.m
+            )));
+        }
+        if !time.is_finite() {
+            return Err(data(format!("the time `{time}` is not a finite number")));
+        }
+        if let Some(last) = self.last_time
+            && time <= last
+        {
+            return Err(data(format!(
+                "time {time} s is not after the previous row's {last} s: rows must be in \
+                 increasing time order, without duplicates"
+            )));
+        }
+        self.last_time = Some(time);
+        if !used {
+            return Ok(Vec::new());
+        }
+        let starts = self.segments.starts(time);
+        let trigger = self.trigger_at.is_some_and(|t| time >= t);
+        let d = self
+            .core
+            .with_monitor_mut(|monitor| {
+                if starts {
+                    monitor.new_segment();
+                }
+                if trigger {
+                    monitor.trigger();
+                }
+                monitor.step(x, u)
+            })
+            .map_err(core_error_in(&self.model_path))?;
+        if d.events.detected || (d.active && self.detected_at.is_none()) {
+            self.detected_at = Some(time);
+        }
+        let mut events = Vec::new();
+        if d.events.detected {
+            events.push(MonitorEvent {
+                time,
+                kind: EventKind::Detected,
+                sensor: None,
+                amplitude: None,
+                detected_at: None,
+            });
+        }
+        if let Some(declared) = d.events.declared {
+            events.push(MonitorEvent {
+                time,
+                kind: EventKind::Declared,
+                sensor: Some(declared.sensor),
+                amplitude: declared.amplitude,
+                detected_at: Some(self.detected_at.unwrap_or(time)),
+            });
+        }
+        if let Some(sensor) = d.events.cleared {
+            events.push(MonitorEvent {
+                time,
+                kind: EventKind::Cleared,
+                sensor: Some(sensor),
+                amplitude: None,
+                detected_at: None,
+            });
+        }
+        if !d.active {
+            self.detected_at = None;
+        }
+        Ok(events)
+    }
+
+    /// Every row of `flight` (read with the model's configuration), its events in order.
+    /// Errors name the flight and the row (from 1).
+    pub fn run(&mut self, flight: &Flight) -> Result<Vec<MonitorEvent>> {
+        let mut events = Vec::new();
+        for k in 0..flight.rows() {
+            let row = self
+                .row(
+                    flight.time[k],
+                    flight.used[k],
+                    flight.x_row(k),
+                    flight.u_row(k),
+                )
+                .map_err(|e| match e {
+                    Error::Data { message, .. } => Error::Data {
+                        path: flight.path.clone(),
+                        message: format!("row {}: {message}", k + 1),
+                    },
+                    other => other,
+                })?;
+            events.extend(row);
+        }
+        if let Some(t) = self.trigger_at
+            && self.last_time.is_none_or(|last| t > last)
+        {
+            return Err(Error::Data {
+                path: flight.path.clone(),
+                message: format!(
+                    "the trigger time {t} s is after the last row: nothing was triggered"
+                ),
+            });
+        }
+        Ok(events)
+    }
+}
