@@ -45,10 +45,11 @@ source = "{}"
 
 /// Lets the library's own guards work: aerofdi wraps the third-party decoders it feeds untrusted
 /// bytes (the parquet crate, px4-ulog) in `catch_unwind` and turns a panic inside them into the
-/// file's error, but libFuzzer's panic hook aborts before any `catch_unwind` runs. This puts the
-/// default hook back (it prints the panic); a panic the library does not catch still unwinds
-/// into `fuzz_target!`, which aborts, so it is still found.
+/// file's error, but libFuzzer's panic hook aborts before any `catch_unwind` runs. This installs a
+/// hook that only prints the panic's message and place (symbolising a backtrace for every caught
+/// panic grows the process by hundreds of MB and ends in libFuzzer's memory limit); a panic the
+/// library does not catch still unwinds into `fuzz_target!`, which aborts, so it is still found.
 pub fn allow_guarded_panics() {
     static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| drop(std::panic::take_hook()));
+    ONCE.call_once(|| std::panic::set_hook(Box::new(|info| eprintln!("{info}"))));
 }
