@@ -416,6 +416,30 @@ fn a_parquet_page_that_overflows_the_decoder_is_an_error_not_a_panic() {
 }
 
 #[test]
+fn a_parquet_page_that_declares_gigabytes_is_an_error_before_any_allocation() {
+    // Found by the `parquet` fuzz target (kept as one of its seeds): a 747-byte file whose data
+    // page declares 1.7 GB uncompressed in a 12-byte varint (the parquet crate wraps its bits
+    // around) and allocated that before Snappy failed. The page headers are checked first.
+    let bytes = include_bytes!("../../../fuzz/seeds/parquet/declared_page_size.parquet");
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(dir.path(), "big.parquet", bytes);
+    let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
+    for msg in [
+        read_error(&path, &text),
+        aerofdi::data::inspect::inspect(&path)
+            .unwrap_err()
+            .to_string(),
+    ] {
+        assert!(
+            msg.contains("big.parquet")
+                && msg.contains("damaged Parquet file")
+                && msg.contains("column `a`: page header at byte 207"),
+            "{msg}"
+        );
+    }
+}
+
+#[test]
 fn a_short_ulog_message_after_an_unknown_one_is_still_found() {
     // Found by the `ulog` fuzz target: the parser skips messages of unknown types, then indexed
     // an empty parameter (`P`) message out of bounds.

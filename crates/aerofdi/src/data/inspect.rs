@@ -216,8 +216,16 @@ fn parquet_unguarded(path: &Path) -> Result<String> {
         message: format!("Parquet: {e}"),
     };
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let pages = file.try_clone().map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(fail)?;
     crate::data::parquet::check_footer(path, reader.metadata())?;
+    let columns: Vec<usize> = (0..reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .num_columns())
+        .collect();
+    crate::data::parquet_pages::check_pages(path, &pages, reader.metadata(), &columns)?;
     let meta = reader.metadata().file_metadata();
     let schema = meta.schema_descr();
     let mut o = String::new();

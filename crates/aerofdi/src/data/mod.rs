@@ -18,6 +18,8 @@ mod flight;
 pub mod inspect;
 #[cfg(feature = "parquet")]
 pub mod parquet;
+#[cfg(feature = "parquet")]
+mod parquet_pages;
 pub mod phase;
 pub mod resample;
 pub mod ulog;

@@ -17,6 +17,7 @@ use parquet::file::reader::{FileReader, SerializedFileReader};
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
+use crate::data::parquet_pages::check_pages;
 use crate::data::{Plan, Table};
 use crate::error::{Error, Result};
 
@@ -97,6 +98,7 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
         message,
     };
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
+    let pages = file.try_clone().map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(|e| pq_error(path, e))?;
     let meta = reader.metadata();
     check_footer(path, meta)?;
@@ -127,6 +129,8 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
             )));
         }
     }
+    let read: Vec<usize> = [time_col].into_iter().chain(cols.iter().copied()).collect();
+    check_pages(path, &pages, meta, &read)?;
     let read_column = |c: usize| -> Result<Vec<f64>> {
         // The row count comes from the file: a hint only (bounded, a corrupt footer may lie).
         let hint = meta.file_metadata().num_rows().clamp(0, 1 << 24) as usize;
