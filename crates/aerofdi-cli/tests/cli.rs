@@ -274,6 +274,37 @@ fn inject(d: &Path, input: &str, output: &str, sensor: &str) -> Output {
 }
 
 #[test]
+fn fit_into_a_missing_folder_says_so_before_reading_the_flights() {
+    let dir = workspace();
+    let d = dir.path();
+    let out = aerofdi(
+        d,
+        &[
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--out",
+            "new/m.json",
+        ],
+    );
+    assert!(!out.status.success());
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("new: the folder does not exist"),
+        "{stderr}"
+    );
+    // Nothing was fitted: no selection table was printed.
+    assert!(
+        !text(&out.stdout).contains("Selected regressors"),
+        "{}",
+        text(&out.stdout)
+    );
+    assert!(!d.join("new").exists());
+}
+
+#[test]
 fn an_output_that_is_an_input_is_refused_and_the_input_kept() {
     let dir = workspace();
     let d = dir.path();

@@ -38,6 +38,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .chain([args.config.as_path()])
         .collect();
     refuse_inputs(&args.out, &inputs)?;
+    // Staged first, so that a missing output folder is said before the flights are read.
+    let (staged, name) = stage(&args.out)?;
     let config = aerofdi::Config::read(&args.config)?;
     let loading = Instant::now();
     let train = aerofdi::data::read_flights(&args.train, &config)?;
@@ -47,7 +49,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let model = aerofdi::fit(&config, &train, &validate)?;
     let fit_s = fitting.elapsed().as_secs_f64();
     crate::console::write(format_args!("{}", aerofdi::report::fit_tables(&model)))?;
-    let (figures, report) = write_model(&model, &args.out, &inputs, &train, &validate)?;
+    let (figures, report) =
+        write_model(&model, staged, name, &args.out, &inputs, &train, &validate)?;
     say!()?;
     for f in train.iter().chain(&validate) {
         say!("{}", f.summary())?;
@@ -67,16 +70,8 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes the model file, its figures and its fit report into a temporary folder beside `out`,
-/// then moves each into place, the model last: each file appears whole, and a model file only
-/// with its figures and report. Returns the figures' and the report's paths.
-fn write_model(
-    model: &aerofdi::Model,
-    out: &Path,
-    inputs: &[&Path],
-    train: &[aerofdi::Flight],
-    validate: &[aerofdi::Flight],
-) -> anyhow::Result<(Vec<PathBuf>, PathBuf)> {
+/// A temporary folder beside `out` (whose folder must exist) and the model's file name.
+fn stage(out: &Path) -> anyhow::Result<(StagedFiles, &std::ffi::OsStr)> {
     let name = out
         .file_name()
         .with_context(|| format!("--out {}: not a file name", out.display()))?;
@@ -84,7 +79,21 @@ fn write_model(
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let staged = StagedFiles::new(parent)?;
+    Ok((StagedFiles::new(parent)?, name))
+}
+
+/// Writes the model file, its figures and its fit report into the `staged` folder, then moves
+/// each into place beside `out`, the model last: each file appears whole, and a model file only
+/// with its figures and report. Returns the figures' and the report's paths.
+fn write_model(
+    model: &aerofdi::Model,
+    staged: StagedFiles,
+    name: &std::ffi::OsStr,
+    out: &Path,
+    inputs: &[&Path],
+    train: &[aerofdi::Flight],
+    validate: &[aerofdi::Flight],
+) -> anyhow::Result<(Vec<PathBuf>, PathBuf)> {
     let model_path = staged.path().join(name);
     model
         .write(&model_path)
