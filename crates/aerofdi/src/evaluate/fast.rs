@@ -24,6 +24,7 @@
 //! decisions away from such near-ties and count them.
 
 use aerofdi_core::Method;
+use multiversion::multiversion;
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
@@ -329,6 +330,24 @@ impl Scratch {
     }
 }
 
+/// The loops of [`Projector::score`], compiled for AVX-512 (8 amplitudes per instruction), AVX2
+/// (4) and the baseline (2), the best one the CPU has chosen at run time by `multiversion`'s safe
+/// dispatch (its AVX-512 version needs the Ice Lake feature set: `multiversion` avoids AVX-512 on
+/// older CPUs, which slow down for it). Rust never fuses `a * b + c` into an FMA, so every
+/// version gives the same bits as the portable build.
+#[multiversion(targets("x86_64+avx512f", "x86_64+avx2"))]
+fn score_kernel(
+    projector: &Projector,
+    proj: &Projections,
+    samples: std::ops::Range<usize>,
+    i: usize,
+    amps: &[f64],
+    scratch: &mut Scratch,
+    tally: &mut [Tally],
+) {
+    projector.score_portable(proj, samples, i, amps, scratch, tally);
+}
+
 impl Projector {
     /// Scores a step on sensor `i` for every amplitude of `amps` (sensor's unit) on the samples
     /// `samples` of `proj`, adding to `tally[k * Method::COUNT + method]`. The decisions are those of
@@ -336,10 +355,6 @@ impl Projector {
     /// in the innermost loop (so that it vectorises) and only asking whether sensor `i` wins:
     /// with ties to the lowest index, `i` wins an argmax iff every `j < i` scores strictly less
     /// and every `j > i` no more (and the reverse for Maha-Pr's argmin). O(n) per amplitude.
-    ///
-    /// The only `unsafe` of the workspace: the calls into the kernels compiled for AVX-512F and
-    /// AVX2, each after checking the CPU has the feature.
-    #[allow(unsafe_code)]
     pub fn score(
         &self,
         proj: &Projections,
@@ -363,53 +378,8 @@ impl Projector {
                 tally.len()
             )));
         }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx512f") {
-            // SAFETY: the CPU supports AVX-512F, checked just above.
-            unsafe { self.score_avx512(proj, samples, i, amps, scratch, tally) };
-            return Ok(());
-        }
-        #[cfg(target_arch = "x86_64")]
-        if std::arch::is_x86_feature_detected!("avx2") {
-            // SAFETY: the CPU supports AVX2, checked just above.
-            unsafe { self.score_avx2(proj, samples, i, amps, scratch, tally) };
-            return Ok(());
-        }
-        self.score_portable(proj, samples, i, amps, scratch, tally);
+        score_kernel(self, proj, samples, i, amps, scratch, tally);
         Ok(())
-    }
-
-    /// [`Projector::score`] compiled for AVX2 (4 amplitudes per instruction instead of 2).
-    /// Without FMA: Rust never fuses `a * b + c`, so the results are bit for bit those of the
-    /// portable build.
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn score_avx2(
-        &self,
-        proj: &Projections,
-        samples: std::ops::Range<usize>,
-        i: usize,
-        amps: &[f64],
-        scratch: &mut Scratch,
-        tally: &mut [Tally],
-    ) {
-        self.score_portable(proj, samples, i, amps, scratch, tally);
-    }
-
-    /// [`Projector::score`] compiled for AVX-512F (8 amplitudes per instruction), without FMA
-    /// as [`Projector::score_avx2`].
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f")]
-    fn score_avx512(
-        &self,
-        proj: &Projections,
-        samples: std::ops::Range<usize>,
-        i: usize,
-        amps: &[f64],
-        scratch: &mut Scratch,
-        tally: &mut [Tally],
-    ) {
-        self.score_portable(proj, samples, i, amps, scratch, tally);
     }
 
     #[inline(always)]
