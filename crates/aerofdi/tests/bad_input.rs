@@ -440,6 +440,21 @@ fn a_parquet_page_that_declares_gigabytes_is_an_error_before_any_allocation() {
 }
 
 #[test]
+fn a_parquet_column_shorter_than_the_time_column_is_an_error_not_a_panic() {
+    // Found by the `parquet` fuzz target (kept as one of its seeds): a column chunk with fewer
+    // values than the time column's made the assembly of the rows index past its end.
+    let bytes = include_bytes!("../../../fuzz/seeds/parquet/column_shorter_than_time.parquet");
+    let dir = tempfile::tempdir().unwrap();
+    let path = file(dir.path(), "short.parquet", bytes);
+    let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
+    let msg = read_error(&path, &text);
+    assert!(
+        msg.contains("short.parquet") && msg.contains("values and the time column `time_s`"),
+        "{msg}"
+    );
+}
+
+#[test]
 fn a_short_ulog_message_after_an_unknown_one_is_still_found() {
     // Found by the `ulog` fuzz target: the parser skips messages of unknown types, then indexed
     // an empty parameter (`P`) message out of bounds.

@@ -166,6 +166,18 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
         .iter()
         .map(|&c| read_column(c))
         .collect::<Result<Vec<_>>>()?;
+    // Each row group holds the same rows in every column; a damaged file may not.
+    for (&c, column) in cols.iter().zip(&columns) {
+        if column.len() != time.len() {
+            return Err(err(format!(
+                "damaged Parquet file: column `{}` holds {} values and the time column `{}` {}",
+                names[c],
+                column.len(),
+                names[time_col],
+                time.len()
+            )));
+        }
+    }
     Ok(Table {
         time,
         columns,
