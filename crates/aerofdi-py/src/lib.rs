@@ -58,7 +58,7 @@ fn py_err(e: Error) -> PyErr {
     match e {
         Error::Config { .. } => ConfigError::new_err(message),
         Error::Data { .. } => DataError::new_err(message),
-        Error::Model { .. } => ModelError::new_err(message),
+        Error::Model { .. } | Error::Core { .. } => ModelError::new_err(message),
         Error::Identify(_) => IdentifyError::new_err(message),
         Error::Evaluate(_) => EvaluateError::new_err(message),
         Error::Io { .. } | Error::Output { .. } | Error::Figure { .. } => {
@@ -408,16 +408,7 @@ fn read_config(config: &str, config_json: bool) -> aerofdi::Result<Config> {
 /// A configuration from the JSON text of a dict with the keys of the TOML file, checked as the
 /// file is.
 fn config_from_json(text: &str) -> aerofdi::Result<Config> {
-    let name = PathBuf::from("<config dict>");
-    let config: Config = serde_json::from_str(text).map_err(|e| Error::Config {
-        path: name.clone(),
-        message: e.to_string(),
-    })?;
-    config.validate().map_err(|message| Error::Config {
-        path: name,
-        message,
-    })?;
-    Ok(config)
+    Config::from_json(text, Path::new("<config dict>"))
 }
 
 /// Campaign results (`aerofdi.Evaluation` wraps it).

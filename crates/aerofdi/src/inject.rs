@@ -12,7 +12,7 @@ use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
 use crate::data::Header;
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result, Row};
 
 /// The fault's shape in time, from the onset T on.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -107,28 +107,32 @@ pub fn inject_csv(
     time_column: &str,
     fault: &Fault,
 ) -> Result<Injected> {
-    let err = |message: String| Error::Data {
-        path: name.to_path_buf(),
-        message,
+    let invalid = |detail: String| Error::data(name, DataErrorKind::InvalidFault { detail });
+    let unreadable = |e: ::csv::Error| crate::data::unreadable(name, e);
+    let not_written = |e: ::csv::Error| {
+        Error::data(
+            name,
+            DataErrorKind::NotWritten {
+                detail: e.to_string(),
+            },
+        )
     };
-    fault.validate().map_err(|m| err(format!("fault: {m}")))?;
+    fault.validate().map_err(invalid)?;
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(input);
-    let header = reader.headers().map_err(|e| err(e.to_string()))?.clone();
+    let header = reader.headers().map_err(unreadable)?.clone();
     let columns = Header::new(&header);
-    let column = |wanted: &str, role: &str| columns.find(wanted, role).map_err(err);
+    let column = |wanted: &str, role: &str| columns.find(name, wanted, role);
     let time_col = column(time_column, "time column")?;
     let sensor_col = column(&fault.sensor, "faulty sensor")?;
     let mut writer = ::csv::Writer::from_writer(output);
-    writer
-        .write_record(&header)
-        .map_err(|e| err(e.to_string()))?;
+    writer.write_record(&header).map_err(not_written)?;
 
     let mut noise = match fault.shape {
         Shape::Noise { std, seed } => Some((
             Pcg64::seed_from_u64(seed),
-            Normal::new(0.0, std).map_err(|e| err(format!("fault: {e}")))?,
+            Normal::new(0.0, std).map_err(|e| invalid(e.to_string()))?,
         )),
         _ => None,
     };
@@ -141,30 +145,29 @@ pub fn inject_csv(
     let mut previous_time: Option<f64> = None;
     let mut record = ::csv::StringRecord::new();
     let mut out: Vec<String> = Vec::with_capacity(header.len());
-    while reader
-        .read_record(&mut record)
-        .map_err(|e| err(e.to_string()))?
-    {
+    while reader.read_record(&mut record).map_err(unreadable)? {
         let line = record.position().map_or(0, |p| p.line());
         // Empty cells (and NaN) are missing values: they are copied as they are.
         let number = |col: usize| -> Result<Option<f64>> {
-            let v = columns.number(&record, col).map_err(err)?;
+            let v = columns.number(name, &record, col)?;
             Ok((!v.is_nan()).then_some(v))
         };
-        let t =
-            number(time_col)?.ok_or_else(|| err(format!("line {line}: the time cell is empty")))?;
+        let at_time =
+            |column: Option<String>, kind| Error::data_at(name, Row::Line(line), column, kind);
+        let t = number(time_col)?.ok_or_else(|| at_time(None, DataErrorKind::EmptyTimeCell))?;
         if !t.is_finite() {
-            return Err(err(format!(
-                "line {line}, column `{time_column}`: time {t} is not finite"
-            )));
+            return Err(at_time(
+                Some(time_column.to_string()),
+                DataErrorKind::TimeInfinite { time: t },
+            ));
         }
         if let Some(previous) = previous_time
             && t <= previous
         {
-            return Err(err(format!(
-                "line {line}, column `{time_column}`: time {t} does not increase (previous row: \
-                 {previous})"
-            )));
+            return Err(at_time(
+                Some(time_column.to_string()),
+                DataErrorKind::TimeNotIncreasing { time: t, previous },
+            ));
         }
         previous_time = Some(t);
         let active = t >= fault.at && fault.until.is_none_or(|end| t < end);
@@ -209,14 +212,15 @@ pub fn inject_csv(
         if let Some(v) = new_value {
             out[sensor_col] = format_value(v);
         }
-        writer.write_record(&out).map_err(|e| err(e.to_string()))?;
+        writer.write_record(&out).map_err(not_written)?;
     }
     writer.flush().map_err(|e| Error::io(name, e))?;
     if injected.faulty_rows == 0 {
-        return Err(err(format!(
-            "no row of `{}` at or after t = {} s has a value: nothing was injected",
-            fault.sensor, fault.at
-        )));
+        return Err(Error::data_in_column(
+            name,
+            &fault.sensor,
+            DataErrorKind::NothingInjected { at: fault.at },
+        ));
     }
     Ok(injected)
 }

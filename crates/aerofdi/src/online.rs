@@ -212,9 +212,9 @@ impl ModelBuffers {
 /// A core error on a model that passed [`Model::check`] means the model file is inconsistent
 /// (e.g. W_t does not whiten S_r); `path` names the model file.
 pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
-    move |e| Error::Model {
+    move |source| Error::Core {
         path: path.to_path_buf(),
-        message: format!("the model is not usable by the core: {e}"),
+        source,
     }
 }
 

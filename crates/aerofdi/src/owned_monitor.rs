@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use aerofdi_core::{Activation, Method, Monitor};
 
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result, Row};
 use crate::model::Model;
 use crate::online::{ModelBuffers, Segments, core_error_in};
 
@@ -145,29 +145,25 @@ impl OwnedMonitor {
         x: &[f64],
         u: &[f64],
     ) -> Result<Vec<MonitorEvent>> {
-        let data = |message: String| Error::Data {
-            path: self.model_path.clone(),
-            message,
-        };
+        let data = |kind| Error::data(&self.model_path, kind);
         if x.len() != self.n || u.len() != self.m {
-            return Err(data(format!(
-                "a row has {} sensor and {} input values, the model has {} and {}",
-                x.len(),
-                u.len(),
-                self.n,
-                self.m
-            )));
+            return Err(data(DataErrorKind::RowLength {
+                x: x.len(),
+                u: u.len(),
+                n: self.n,
+                m: self.m,
+            }));
         }
         if !time.is_finite() {
-            return Err(data(format!("the time `{time}` is not a finite number")));
+            return Err(data(DataErrorKind::RowTimeNotFinite { time }));
         }
         if let Some(last) = self.last_time
             && time <= last
         {
-            return Err(data(format!(
-                "time {time} s is not after the previous row's {last} s: rows must be in \
-                 increasing time order, without duplicates"
-            )));
+            return Err(data(DataErrorKind::RowTimeNotAfter {
+                time,
+                previous: last,
+            }));
         }
         self.last_time = Some(time);
         if !used {
@@ -237,10 +233,9 @@ impl OwnedMonitor {
                     flight.u_row(k),
                 )
                 .map_err(|e| match e {
-                    Error::Data { message, .. } => Error::Data {
-                        path: flight.path.clone(),
-                        message: format!("row {}: {message}", k + 1),
-                    },
+                    Error::Data { kind, .. } => {
+                        Error::data_at(&flight.path, Row::Number(k + 1), None, kind)
+                    }
                     other => other,
                 })?;
             events.extend(row);
@@ -248,12 +243,14 @@ impl OwnedMonitor {
         if let Some(t) = self.trigger_at
             && self.last_time.is_none_or(|last| t > last)
         {
-            return Err(Error::Data {
-                path: flight.path.clone(),
-                message: format!(
-                    "the trigger time {t} s is after the last row: nothing was triggered"
-                ),
-            });
+            return Err(Error::data(
+                &flight.path,
+                DataErrorKind::TriggerAfterEnd {
+                    trigger: t,
+                    last: self.last_time,
+                    said_last: false,
+                },
+            ));
         }
         Ok(events)
     }

@@ -22,7 +22,7 @@ use aerofdi_core::{Activation, Diagnosis, Method};
 use serde_json::json;
 
 use crate::data::{Format, Header, Plan};
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result, Row as TableRow};
 use crate::model::Model;
 use crate::online::{ModelBuffers, Segments, core_error_in};
 
@@ -118,20 +118,17 @@ pub fn monitor_csv(
     name: &Path,
 ) -> Result<StreamSummary> {
     check_trigger(settings)?;
-    let err = |message: String| Error::Data {
-        path: name.to_path_buf(),
-        message,
-    };
+    let unreadable = |e: ::csv::Error| crate::data::unreadable(name, e);
     let plan = Plan::of(&model.config);
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(input);
-    let header = Header::new(reader.headers().map_err(|e| err(e.to_string()))?);
-    let time_col = header.find(&plan.time_column, "time column").map_err(err)?;
+    let header = Header::new(reader.headers().map_err(unreadable)?);
+    let time_col = header.find(name, &plan.time_column, "time column")?;
     let cols: Vec<usize> = plan
         .wanted
         .iter()
-        .map(|w| header.find(w.source_name(), w.role).map_err(err))
+        .map(|w| header.find(name, w.source_name(), w.role))
         .collect::<Result<_>>()?;
     let (n, m) = (plan.n_x, plan.n_u);
     let mut values = vec![0.0; plan.wanted.len()];
@@ -140,13 +137,10 @@ pub fn monitor_csv(
     let mut storage = buffers.monitor_storage();
     let mut monitor = new_monitor(&buffers, &runner, &mut storage, model_path)?;
     let mut record = ::csv::StringRecord::new();
-    while reader
-        .read_record(&mut record)
-        .map_err(|e| err(e.to_string()))?
-    {
-        let time = header.number(&record, time_col).map_err(err)?;
+    while reader.read_record(&mut record).map_err(unreadable)? {
+        let time = header.number(name, &record, time_col)?;
         for ((v, &c), w) in values.iter_mut().zip(&cols).zip(&plan.wanted) {
-            *v = w.source.convert(header.number(&record, c).map_err(err)?);
+            *v = w.source.convert(header.number(name, &record, c)?);
         }
         let used = model
             .sample_rule
@@ -161,7 +155,7 @@ pub fn monitor_csv(
         };
         runner
             .row(&mut monitor, &row, model_path)
-            .map_err(|e| locate(e, name, &format!("line {line}")))?;
+            .map_err(|e| locate(e, name, TableRow::Line(line)))?;
     }
     runner.finish(name)
 }
@@ -190,7 +184,7 @@ pub fn monitor_file(
         };
         runner
             .row(&mut monitor, &row, model_path)
-            .map_err(|e| locate(e, path, &format!("row {}", k + 1)))?;
+            .map_err(|e| locate(e, path, TableRow::Number(k + 1)))?;
     }
     runner.finish(path)
 }
@@ -227,12 +221,9 @@ fn check_trigger(settings: StreamSettings) -> Result<()> {
 }
 
 /// Adds the place in the flight to a time-order error.
-fn locate(e: Error, path: &Path, place: &str) -> Error {
+fn locate(e: Error, path: &Path, row: TableRow) -> Error {
     match e {
-        Error::Data { message, .. } => Error::Data {
-            path: path.to_path_buf(),
-            message: format!("{place}: {message}"),
-        },
+        Error::Data { kind, .. } => Error::data_at(path, row, None, kind),
         other => other,
     }
 }
@@ -273,21 +264,18 @@ impl<'m, W: Write> Runner<'m, W> {
     ) -> Result<()> {
         let time = row.time;
         if !time.is_finite() {
-            return Err(Error::Data {
-                path: Default::default(),
-                message: format!("the time `{time}` is not a finite number"),
-            });
+            return Err(Error::data("", DataErrorKind::RowTimeNotFinite { time }));
         }
         if let Some(last) = self.last_time
             && time <= last
         {
-            return Err(Error::Data {
-                path: Default::default(),
-                message: format!(
-                    "time {time} s is not after the previous row's {last} s: rows must be in \
-                     increasing time order, without duplicates"
-                ),
-            });
+            return Err(Error::data(
+                "",
+                DataErrorKind::RowTimeNotAfter {
+                    time,
+                    previous: last,
+                },
+            ));
         }
         self.last_time = Some(time);
         self.summary.rows += 1;
@@ -404,14 +392,14 @@ impl<'m, W: Write> Runner<'m, W> {
         if let Some(t) = self.settings.trigger_at
             && self.last_time.is_none_or(|last| t > last)
         {
-            return Err(Error::Data {
-                path: name.to_path_buf(),
-                message: format!(
-                    "the trigger time {t} s is after the last row ({}): nothing was triggered",
-                    self.last_time
-                        .map_or("no rows".to_string(), |l| format!("t = {l} s"))
-                ),
-            });
+            return Err(Error::data(
+                name,
+                DataErrorKind::TriggerAfterEnd {
+                    trigger: t,
+                    last: self.last_time,
+                    said_last: true,
+                },
+            ));
         }
         if self.settings.output == Output::Summary {
             let s = &self.summary;

@@ -5,7 +5,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use aerofdi::{Config, Flight};
+use aerofdi::error::{Allowed, ConfigErrorKind, DataErrorKind, Row};
+use aerofdi::{Config, Error, Flight};
 
 const CONFIG: &str = r#"
 [data]
@@ -49,8 +50,15 @@ fn segment_gap_defaults_to_one_second_and_is_validated() {
     };
     assert_eq!(config(&with("2.5")).unwrap().data.segment_gap_s, 2.5);
     for bad in ["0", "-1", "nan", "inf", "0.05"] {
-        let msg = config(&with(bad)).unwrap_err().to_string();
-        assert!(msg.contains("data.segment_gap_s"), "{bad}: {msg}");
+        let e = config(&with(bad)).unwrap_err();
+        assert!(
+            matches!(&e, Error::Config {
+                key,
+                kind: ConfigErrorKind::OutOfRange { allowed: Allowed::LongerThanSampleTime(dt), .. },
+                ..
+            } if key == "data.segment_gap_s" && *dt == 0.1),
+            "{bad}: {e:?}"
+        );
     }
 }
 
@@ -82,31 +90,74 @@ fn file(dir: &Path, name: &str, bytes: &[u8]) -> PathBuf {
 }
 
 fn read_error(path: &Path, text: &str) -> String {
-    aerofdi::data::read_flight(path, &config(text).unwrap())
-        .unwrap_err()
-        .to_string()
+    read_err(path, text).to_string()
+}
+
+fn read_err(path: &Path, text: &str) -> Error {
+    aerofdi::data::read_flight(path, &config(text).unwrap()).unwrap_err()
+}
+
+/// The file, row, column and kind of a data error.
+fn data_error(e: Error) -> (PathBuf, Option<Row>, Option<String>, DataErrorKind) {
+    match e {
+        Error::Data {
+            path,
+            row,
+            column,
+            kind,
+        } => (path, row, column, kind),
+        other => panic!("not a data error: {other:?}"),
+    }
+}
+
+/// The detail of an unreadable file's error, checking that it names the file.
+fn unreadable(path: &Path, text: &str) -> String {
+    match data_error(read_err(path, text)) {
+        (p, None, None, DataErrorKind::Unreadable { detail }) if p == path => detail,
+        other => panic!(
+            "not an unreadable-file error of {}: {other:?}",
+            path.display()
+        ),
+    }
+}
+
+/// The detail of a corrupt-timestamp error, checking that it names the file.
+fn corrupt_timestamp(path: &Path, text: &str) -> String {
+    match data_error(read_err(path, text)) {
+        (p, None, None, DataErrorKind::CorruptTimestamp { detail }) if p == path => detail,
+        other => panic!(
+            "not a corrupt-timestamp error of {}: {other:?}",
+            path.display()
+        ),
+    }
 }
 
 #[test]
 fn an_empty_csv_says_it_has_no_header() {
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "empty.csv", b"");
-    let msg = read_error(&path, CONFIG);
+    let (p, _, column, kind) = data_error(read_err(&path, CONFIG));
+    assert_eq!((p, column.as_deref()), (path.clone(), Some("t")));
     assert!(
-        msg.contains("empty.csv") && msg.contains("no header row"),
-        "{msg}"
+        matches!(&kind, DataErrorKind::MissingColumn { role, detail }
+            if role == "time column" && detail.contains("no header row")),
+        "{kind:?}"
     );
 }
 
 #[test]
 fn a_semicolon_or_tab_separated_csv_gets_a_hint() {
     let dir = tempfile::tempdir().unwrap();
+    let hint = |path: &Path| match data_error(read_err(path, CONFIG)) {
+        (_, _, _, DataErrorKind::MissingColumn { detail, .. }) => detail,
+        other => panic!("not a missing column: {other:?}"),
+    };
     let path = file(dir.path(), "semi.csv", b"t;a;b\n0;1;2\n0.1;1;2\n");
-    let msg = read_error(&path, CONFIG);
-    assert!(msg.contains("separated by `;`"), "{msg}");
+    let detail = hint(&path);
+    assert!(detail.contains("separated by `;`"), "{detail}");
     let path = file(dir.path(), "tab.csv", b"t\ta\tb\n0\t1\t2\n");
-    let msg = read_error(&path, CONFIG);
-    assert!(msg.contains("separated by tabs"), "{msg}");
+    let detail = hint(&path);
+    assert!(detail.contains("separated by tabs"), "{detail}");
 }
 
 #[test]
@@ -131,6 +182,12 @@ fn a_huge_line_is_not_echoed_whole() {
         msg.len() < 1000 && msg.contains("line 3, column `a`"),
         "{msg:.300}"
     );
+    let (_, row, column, kind) = data_error(read_err(&path, CONFIG));
+    assert_eq!((row, column.as_deref()), (Some(Row::Line(3)), Some("a")));
+    assert!(
+        matches!(&kind, DataErrorKind::NotANumber { text } if text.len() < 300),
+        "{kind:.300?}"
+    );
 }
 
 #[test]
@@ -141,10 +198,17 @@ fn unsorted_or_duplicate_csv_times_are_errors_naming_the_line() {
         "dup.csv",
         b"t,a,b\n0,1,2\n0.1,1,3\n0.1,2,3\n0.2,1,2\n",
     );
-    let msg = read_error(&path, CONFIG);
-    assert!(
-        msg.contains("dup.csv") && msg.contains("line 4, column `t`"),
-        "{msg}"
+    let (p, row, column, kind) = data_error(read_err(&path, CONFIG));
+    assert_eq!(
+        (p, row, column.as_deref()),
+        (path, Some(Row::Line(4)), Some("t"))
+    );
+    assert_eq!(
+        kind,
+        DataErrorKind::TimeNotIncreasing {
+            time: 0.1,
+            previous: 0.1
+        }
     );
     let path = file(
         dir.path(),
@@ -179,10 +243,14 @@ fn parquet_with_times(dir: &Path, times: &[f64]) -> PathBuf {
 fn unsorted_parquet_times_are_errors_naming_the_row() {
     let dir = tempfile::tempdir().unwrap();
     let path = parquet_with_times(dir.path(), &[0.0, 0.1, 0.2, 0.2, 0.3]);
-    let msg = read_error(&path, CONFIG);
+    let (p, row, column, kind) = data_error(read_err(&path, CONFIG));
+    assert_eq!(
+        (p, row, column.as_deref()),
+        (path, Some(Row::Number(4)), Some("t"))
+    );
     assert!(
-        msg.contains("f.parquet") && msg.contains("row 4, column `t`"),
-        "{msg}"
+        matches!(kind, DataErrorKind::TimeNotIncreasing { time, previous } if time == previous),
+        "{kind:?}"
     );
 }
 
@@ -195,8 +263,8 @@ fn a_damaged_parquet_file_gets_a_message_not_a_dump() {
     // Cut off: the footer is gone.
     bytes.truncate(bytes.len() / 2);
     std::fs::write(&path, &bytes).unwrap();
-    let msg = read_error(&path, CONFIG);
-    assert!(msg.contains("not a readable Parquet file"), "{msg}");
+    let detail = unreadable(&path, CONFIG);
+    assert!(detail.contains("not a readable Parquet file"), "{detail}");
 }
 
 /// A minimal ULog: topic `t` (timestamp, a, b) with one data message per time (µs).
@@ -252,15 +320,15 @@ fn a_corrupt_ulog_timestamp_is_named_instead_of_a_huge_grid() {
     let bad = times[49] + (1 << 44);
     times[49] = bad;
     let path = file(dir.path(), "f.ulg", &ulog(&times));
-    let msg = read_error(&path, ULOG_CONFIG);
+    let detail = corrupt_timestamp(&path, ULOG_CONFIG);
     assert!(
-        msg.contains("`t.a`") && msg.contains("sample 50") && msg.contains("corrupt"),
-        "{msg}"
+        detail.contains("`t.a`") && detail.contains("sample 50"),
+        "{detail}"
     );
     // The timestamp is named (in seconds).
     assert!(
-        msg.contains(&format!("at {:.3}", bad as f64 * 1e-6)),
-        "{msg}"
+        detail.contains(&format!("at {:.3}", bad as f64 * 1e-6)),
+        "{detail}"
     );
 }
 
@@ -273,10 +341,10 @@ fn a_damaged_ulog_gets_a_message_not_a_debug_dump() {
     let at = bytes.windows(8).position(|w| w == b"float a;").unwrap();
     bytes[at..at + 5].copy_from_slice(b"flo@t");
     let path = file(dir.path(), "f.ulg", &bytes);
-    let msg = read_error(&path, ULOG_CONFIG);
+    let detail = unreadable(&path, ULOG_CONFIG);
     assert!(
-        !msg.contains("UlogParseError") && !msg.contains("error_type") && msg.contains("f.ulg"),
-        "{msg}"
+        !detail.contains("UlogParseError") && !detail.contains("error_type"),
+        "{detail}"
     );
 }
 
@@ -312,17 +380,14 @@ fn a_corrupt_dataflash_timestamp_is_named_instead_of_a_huge_grid() {
     times[0] += 1 << 44;
     let path = file(dir.path(), "f.bin", &dataflash(&times));
     let text = ULOG_CONFIG.replace("t.a", "T.A").replace("t.b", "T.B");
-    let msg = read_error(&path, &text);
-    assert!(msg.contains("`T.A`") && msg.contains("corrupt"), "{msg}");
+    let detail = corrupt_timestamp(&path, &text);
+    assert!(detail.contains("`T.A`"), "{detail}");
     // Found by the `dataflash` fuzz target (a timeout): a few samples and one 22 h later, a
     // grid of 800 000 rows, is refused too.
     let times = [1_000_000, 1_100_000, 1_200_000, 80_000_000_000];
     let path = file(dir.path(), "late.bin", &dataflash(&times));
-    let msg = read_error(&path, &text);
-    assert!(
-        msg.contains("sample 4 at 80000") && msg.contains("corrupt"),
-        "{msg}"
-    );
+    let detail = corrupt_timestamp(&path, &text);
+    assert!(detail.contains("sample 4 at 80000"), "{detail}");
 }
 
 #[test]
@@ -333,12 +398,11 @@ fn the_same_flight_twice_is_refused_by_its_canonical_path() {
     let again = dir.path().join("sub/../a.csv");
     let other = file(dir.path(), "b.csv", b"t,a,b\n");
     aerofdi::data::refuse_repeated_flights(&[&a, &other]).unwrap();
-    let msg = aerofdi::data::refuse_repeated_flights(&[&a, &other, &again])
-        .unwrap_err()
-        .to_string();
+    let e = aerofdi::data::refuse_repeated_flights(&[&a, &other, &again]).unwrap_err();
     assert!(
-        msg.contains("given twice") && msg.contains("a.csv"),
-        "{msg}"
+        matches!(&e, Error::Data { path, kind: DataErrorKind::RepeatedFlight { first }, .. }
+            if *path == again && *first == a),
+        "{e:?}"
     );
 }
 
@@ -352,10 +416,10 @@ fn a_ulog_message_shorter_than_its_fields_is_an_error_at_its_byte_offset() {
     let at = bytes.len();
     bytes.extend([0, 0, b'A']);
     let path = file(dir.path(), "short.ulg", &bytes);
-    let msg = read_error(&path, ULOG_CONFIG);
+    let detail = unreadable(&path, ULOG_CONFIG);
     assert!(
-        msg.contains("short.ulg") && msg.contains(&format!("`A` message at byte {at}")),
-        "{msg}"
+        detail.contains(&format!("`A` message at byte {at}")),
+        "{detail}"
     );
 }
 
@@ -368,10 +432,10 @@ fn a_grid_far_denser_than_the_samples_is_refused() {
     let times: Vec<u64> = (0..60).map(|k| 1_000_000 + 3_500_000_000 * k).collect();
     let path = file(dir.path(), "sparse.bin", &dataflash(&times));
     let text = ULOG_CONFIG.replace("t.a", "T.A").replace("t.b", "T.B");
-    let msg = read_error(&path, &text);
+    let detail = corrupt_timestamp(&path, &text);
     assert!(
-        msg.contains("sparse.bin") && msg.contains("120 samples") && msg.contains("per sample"),
-        "{msg}"
+        detail.contains("120 samples") && detail.contains("per sample"),
+        "{detail}"
     );
 }
 
@@ -384,11 +448,8 @@ fn a_parquet_footer_with_a_negative_offset_is_an_error_not_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "neg.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
-    let msg = read_error(&path, &text);
-    assert!(
-        msg.contains("neg.parquet") && msg.contains("damaged Parquet footer"),
-        "{msg}"
-    );
+    let detail = unreadable(&path, &text);
+    assert!(detail.contains("damaged Parquet footer"), "{detail}");
 }
 
 #[test]
@@ -400,18 +461,14 @@ fn a_parquet_page_that_overflows_the_decoder_is_an_error_not_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "rle.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
-    let msg = read_error(&path, &text);
-    assert!(
-        msg.contains("rle.parquet") && msg.contains("Parquet"),
-        "{msg}"
-    );
+    let detail = unreadable(&path, &text);
+    assert!(detail.contains("Parquet"), "{detail}");
     // `inspect` reads the first row's values, through the same guard (found by the next run).
-    let msg = aerofdi::data::inspect::inspect(&path)
-        .unwrap_err()
-        .to_string();
+    let e = aerofdi::data::inspect::inspect(&path).unwrap_err();
     assert!(
-        msg.contains("rle.parquet") && msg.contains("Parquet"),
-        "{msg}"
+        matches!(&e, Error::Data { path: p, kind: DataErrorKind::Unreadable { detail }, .. }
+            if *p == path && detail.contains("Parquet")),
+        "{e:?}"
     );
 }
 
@@ -424,17 +481,19 @@ fn a_parquet_page_that_declares_gigabytes_is_an_error_before_any_allocation() {
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "big.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
-    for msg in [
-        read_error(&path, &text),
-        aerofdi::data::inspect::inspect(&path)
-            .unwrap_err()
-            .to_string(),
-    ] {
+    let inspected = match aerofdi::data::inspect::inspect(&path).unwrap_err() {
+        Error::Data {
+            path: p,
+            kind: DataErrorKind::Unreadable { detail },
+            ..
+        } if p == path => detail,
+        other => panic!("not an unreadable-file error: {other:?}"),
+    };
+    for detail in [unreadable(&path, &text), inspected] {
         assert!(
-            msg.contains("big.parquet")
-                && msg.contains("damaged Parquet file")
-                && msg.contains("column `a`: page header at byte 207"),
-            "{msg}"
+            detail.starts_with("damaged Parquet file")
+                && detail.contains("column `a`: page header at byte 207"),
+            "{detail}"
         );
     }
 }
@@ -447,10 +506,10 @@ fn a_parquet_column_shorter_than_the_time_column_is_an_error_not_a_panic() {
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "short.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
-    let msg = read_error(&path, &text);
+    let detail = unreadable(&path, &text);
     assert!(
-        msg.contains("short.parquet") && msg.contains("values and the time column `time_s`"),
-        "{msg}"
+        detail.contains("values and the time column `time_s`"),
+        "{detail}"
     );
 }
 
@@ -465,6 +524,9 @@ fn a_short_ulog_message_after_an_unknown_one_is_still_found() {
     let at = bytes.len();
     bytes.extend([0, 0, b'P']);
     let path = file(dir.path(), "skip.ulg", &bytes);
-    let msg = read_error(&path, ULOG_CONFIG);
-    assert!(msg.contains(&format!("`P` message at byte {at}")), "{msg}");
+    let detail = unreadable(&path, ULOG_CONFIG);
+    assert!(
+        detail.contains(&format!("`P` message at byte {at}")),
+        "{detail}"
+    );
 }

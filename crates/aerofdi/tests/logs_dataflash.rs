@@ -4,9 +4,10 @@ mod common;
 
 use std::path::Path;
 
-use aerofdi::Config;
 use aerofdi::data::dataflash::DataFlash;
 use aerofdi::data::read_flight;
+use aerofdi::error::DataErrorKind;
+use aerofdi::{Config, Error};
 use common::Noise;
 
 const HEAD: [u8; 2] = [0xA3, 0x95];
@@ -169,10 +170,16 @@ fn a_truncated_last_message_is_dropped() {
     assert_eq!(log.counts()["IMU"], 15);
 }
 
+/// The reader's account of why `bytes` are not a readable log, checking that it names the file.
 fn error_of(bytes: &[u8]) -> String {
-    DataFlash::parse(bytes, Path::new("bad.bin"))
-        .unwrap_err()
-        .to_string()
+    match DataFlash::parse(bytes, Path::new("bad.bin")).unwrap_err() {
+        Error::Data {
+            path,
+            kind: DataErrorKind::Unreadable { detail },
+            ..
+        } if path == Path::new("bad.bin") => detail,
+        other => panic!("not an unreadable-log error: {other:?}"),
+    }
 }
 
 #[test]
@@ -184,7 +191,7 @@ fn corrupted_definitions_are_errors_naming_the_message() {
     b[imu_fmt + 2 + 4 + 1] = b'X';
     let msg = error_of(&b);
     assert!(
-        msg.contains("bad.bin") && msg.contains("`IMU`") && msg.contains("unknown field type `X`"),
+        msg.contains("`IMU`") && msg.contains("unknown field type `X`"),
         "{msg}"
     );
     // A length that does not match the letters.
@@ -206,12 +213,29 @@ fn corrupted_definitions_are_errors_naming_the_message() {
 #[test]
 fn bad_sources_are_named() {
     let log = DataFlash::parse(&log(), Path::new("s.bin")).unwrap();
-    let e = |s: &str| log.series(s).unwrap_err().to_string();
+    let kind = |s: &str| match log.series(s).unwrap_err() {
+        Error::Data {
+            path,
+            column: Some(source),
+            kind,
+            ..
+        } if path == Path::new("s.bin") && source == s => kind,
+        other => panic!("not an error of the source `{s}`: {other:?}"),
+    };
+    let e = |s: &str| match kind(s) {
+        DataErrorKind::SourceNotFound { detail } => detail,
+        other => panic!("not a missing source: {other:?}"),
+    };
     assert!(e("GPS.Lat").contains("no message `GPS`"));
     assert!(e("IMU.GyrZ").contains("no field `GyrZ`; its fields are: TimeUS, I, GyrX, AccZ"));
     assert!(e("IMU[3].GyrX").contains("no messages of instance 3"));
     assert!(e("ARSP[0].Airspeed").contains("no instance field"));
-    assert!(e("IMU").contains("not of the form `MSG.Field`"));
+    assert!(matches!(kind("IMU"), DataErrorKind::BadSource { .. }));
+    let msg = log.series("IMU").unwrap_err().to_string();
+    assert!(
+        msg.contains("source `IMU` is not of the form `MSG.Field`"),
+        "{msg}"
+    );
 }
 
 /// Random truncations and bit flips never panic.

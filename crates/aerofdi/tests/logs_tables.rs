@@ -6,7 +6,18 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use aerofdi::data::{read_flight, read_signals, write::write_signals};
-use aerofdi::{Config, Flight, Model};
+use aerofdi::error::{DataErrorKind, Row};
+use aerofdi::{Config, Error, Flight, Model};
+
+/// The file and kind of a data error.
+fn data_error(e: Error) -> (PathBuf, Option<String>, DataErrorKind) {
+    match e {
+        Error::Data {
+            path, column, kind, ..
+        } => (path, column, kind),
+        other => panic!("not a data error: {other:?}"),
+    }
+}
 
 /// The model with the flight file paths blanked (they differ by construction).
 fn without_paths(mut m: Model) -> Model {
@@ -106,8 +117,12 @@ fn table_columns_are_found_by_source_and_converted() {
     assert_eq!(f.x, vec![1.0, 3.0, 4.0, 9.0]);
     assert_eq!(f.used, vec![true, false]);
     std::fs::write(&path, "t,a,b,c,speed\n0,1,2,3,20\n").unwrap();
-    let msg = read_flight(&path, &table_config()).unwrap_err().to_string();
-    assert!(msg.contains("column `b_raw` (sensor) not found"), "{msg}");
+    let (_, column, kind) = data_error(read_flight(&path, &table_config()).unwrap_err());
+    assert_eq!(column.as_deref(), Some("b_raw"));
+    assert!(
+        matches!(&kind, DataErrorKind::MissingColumn { role, .. } if role == "sensor"),
+        "{kind:?}"
+    );
 }
 
 #[cfg(feature = "parquet")]
@@ -124,12 +139,16 @@ fn parquet_errors_name_the_file_row_and_column() {
         vec![20.0, 20.0, nan],
     ];
     aerofdi::data::parquet::write(&path, "t", &[0.0, 0.1, 0.2], &names, &columns).unwrap();
-    let msg = read_flight(&path, &table_config()).unwrap_err().to_string();
+    let e = read_flight(&path, &table_config()).unwrap_err();
+    // The message lists the cells by row and column.
+    let msg = e.to_string();
+    assert!(msg.contains("1 missing or non-finite value(s)") && msg.contains("row 2 column `a`"));
+    let (p, _, kind) = data_error(e);
+    assert_eq!(p, path);
     assert!(
-        msg.contains("f.parquet")
-            && msg.contains("1 missing or non-finite value(s)")
-            && msg.contains("row 2 column `a`"),
-        "{msg}"
+        matches!(&kind, DataErrorKind::MissingValues { count: 1, cells }
+            if cells[0].row == Row::Number(2) && cells[0].column == "a" && cells[0].value.is_nan()),
+        "{kind:?}"
     );
     let text = aerofdi::data::inspect::inspect(&path).unwrap();
     assert!(
@@ -139,29 +158,28 @@ fn parquet_errors_name_the_file_row_and_column() {
     // Not a Parquet file.
     let bad = dir.path().join("bad.parquet");
     std::fs::write(&bad, "t,a\n0,1\n").unwrap();
-    let msg = read_flight(&bad, &table_config()).unwrap_err().to_string();
+    let (p, _, kind) = data_error(read_flight(&bad, &table_config()).unwrap_err());
+    assert_eq!(p, bad);
     assert!(
-        msg.contains("bad.parquet") && msg.contains("Parquet"),
-        "{msg}"
+        matches!(&kind, DataErrorKind::Unreadable { detail } if detail.contains("Parquet")),
+        "{kind:?}"
     );
     // A truncated Parquet file.
     let bytes = std::fs::read(&path).unwrap();
     for cut in [0, 4, bytes.len() / 2, bytes.len() - 1] {
         std::fs::write(&bad, &bytes[..cut]).unwrap();
-        let msg = read_flight(&bad, &table_config()).unwrap_err().to_string();
-        assert!(msg.contains("bad.parquet"), "{msg}");
+        let (p, _, kind) = data_error(read_flight(&bad, &table_config()).unwrap_err());
+        assert_eq!(p, bad);
+        assert!(matches!(kind, DataErrorKind::Unreadable { .. }), "{kind:?}");
     }
 }
 
 #[test]
 fn an_unknown_extension_is_an_error() {
-    let msg = read_flight(Path::new("flight.txt"), &table_config())
-        .unwrap_err()
-        .to_string();
-    assert!(
-        msg.contains("flight.txt") && msg.contains("unknown flight file extension"),
-        "{msg}"
-    );
+    let (p, _, kind) =
+        data_error(read_flight(Path::new("flight.txt"), &table_config()).unwrap_err());
+    assert_eq!(p, Path::new("flight.txt"));
+    assert_eq!(kind, DataErrorKind::UnknownFormat);
 }
 
 /// Flight phases through a whole read: short rule-false runs bridged, short runs dropped, a row
@@ -200,10 +218,14 @@ fn flight_phases_choose_the_used_rows() {
         used(&with("bridge_gaps_s = 0.25\nmin_duration_s = 1.6")),
         "..#############.##..."
     );
-    let msg = read_flight(&path, &with("bridge_gaps_s = 0.25\nmin_duration_s = 1.7"))
-        .unwrap_err()
-        .to_string();
-    assert!(msg.contains("no row satisfies the sample rule"), "{msg}");
+    let e = read_flight(&path, &with("bridge_gaps_s = 0.25\nmin_duration_s = 1.7")).unwrap_err();
+    assert!(
+        matches!(
+            e.data_kind(),
+            Some(DataErrorKind::NoUsedRows { missing: 0, .. })
+        ),
+        "{e:?}"
+    );
 }
 
 /// Random bit flips and truncations of a Parquet file never panic.
@@ -237,7 +259,10 @@ fn damaged_parquet_files_never_panic() {
         }
         std::fs::write(&bad, &b).unwrap();
         if let Err(e) = read_flight(&bad, &table_config()) {
-            assert!(e.to_string().contains("bad.parquet"), "{e}");
+            assert!(
+                matches!(&e, Error::Data { path, .. } if *path == bad),
+                "{e:?}"
+            );
         }
         let _ = aerofdi::data::inspect::inspect(&bad);
     }

@@ -4,9 +4,10 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use aerofdi::Config;
 use aerofdi::data::read_flight;
 use aerofdi::data::ulog::ULog;
+use aerofdi::error::DataErrorKind;
+use aerofdi::{Config, Error};
 use common::Noise;
 
 fn ulog_dir() -> Option<PathBuf> {
@@ -339,25 +340,49 @@ fn a_flight_is_resampled_from_the_topics() {
 fn bad_sources_are_named() {
     let Some(dir) = ulog_dir() else { return };
     let path = dir.join("sample_log_small.ulg");
-    let err = |from: &str, to: &str| {
-        read_flight(&path, &config(&CONFIG.replace(from, to)))
-            .unwrap_err()
-            .to_string()
+    let err = |from: &str, to: &str| match read_flight(&path, &config(&CONFIG.replace(from, to)))
+        .unwrap_err()
+    {
+        Error::Data {
+            path: p,
+            column: Some(source),
+            kind,
+            ..
+        } if p == path && source.contains(to) => kind,
+        other => panic!("not an error of the source `{to}`: {other:?}"),
     };
-    let msg = err("vehicle_attitude.q[0]", "vehicle_atitude.q[0]");
+    let not_found = |kind: DataErrorKind| match kind {
+        DataErrorKind::SourceNotFound { detail } => detail,
+        other => panic!("not a missing source: {other:?}"),
+    };
+    let detail = not_found(err("vehicle_attitude.q[0]", "vehicle_atitude.q[0]"));
     assert!(
-        msg.contains("sample_log_small.ulg") && msg.contains("no data for topic `vehicle_atitude`"),
+        detail.contains("no data for topic `vehicle_atitude`"),
+        "{detail}"
+    );
+    let detail = not_found(err("vehicle_attitude.q[0]", "vehicle_attitude.q[7]"));
+    assert!(
+        detail.contains("has no field `q[7]`") && detail.contains("q[3]"),
+        "{detail}"
+    );
+    let detail = not_found(err("battery_status:1", "battery_status:4"));
+    assert!(
+        detail.contains("has no multi-id 4; it has 0, 1"),
+        "{detail}"
+    );
+    let kind = err("vehicle_attitude.q[0]", "vehicle_attitude");
+    assert!(matches!(kind, DataErrorKind::BadSource { .. }), "{kind:?}");
+    // The message quotes the source and the form sources take.
+    let msg = read_flight(
+        &path,
+        &config(&CONFIG.replace("vehicle_attitude.q[0]", "vehicle_attitude")),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        msg.contains("source `vehicle_attitude` is not of the form `topic.field`"),
         "{msg}"
     );
-    let msg = err("vehicle_attitude.q[0]", "vehicle_attitude.q[7]");
-    assert!(
-        msg.contains("has no field `q[7]`") && msg.contains("q[3]"),
-        "{msg}"
-    );
-    let msg = err("battery_status:1", "battery_status:4");
-    assert!(msg.contains("has no multi-id 4; it has 0, 1"), "{msg}");
-    let msg = err("vehicle_attitude.q[0]", "vehicle_attitude");
-    assert!(msg.contains("not of the form `topic.field`"), "{msg}");
 }
 
 /// Random truncations and bit flips of a real log never panic; errors name the file.
@@ -371,10 +396,11 @@ fn truncated_and_corrupted_logs_error_cleanly() {
         std::fs::write(&path, data).unwrap();
         ULog::read(&path)
     };
+    let names_the_file = |e: &Error| matches!(e, Error::Data { path: p, .. } if *p == path);
     // Cut in the header or the definitions: an error naming the file.
     for cut in [0, 5, 15, 16, 100, 2000] {
-        let msg = read(&bytes[..cut]).unwrap_err().to_string();
-        assert!(msg.contains("broken.ulg"), "{msg}");
+        let e = read(&bytes[..cut]).unwrap_err();
+        assert!(names_the_file(&e), "{e:?}");
     }
     // Cut in the data section (before the appended sections, or in the middle of a message of
     // a log without them): the complete messages before the cut, marked as truncated.
@@ -392,7 +418,7 @@ fn truncated_and_corrupted_logs_error_cleanly() {
     for _ in 0..40 {
         let cut = pick(bytes.len());
         if let Err(e) = read(&bytes[..cut]) {
-            assert!(e.to_string().contains("broken.ulg"), "{e}");
+            assert!(names_the_file(&e), "{e:?}");
         }
         let mut flipped = bytes.clone();
         for j in 0..4 {
@@ -405,7 +431,7 @@ fn truncated_and_corrupted_logs_error_cleanly() {
             flipped[k] ^= 1 << (k % 8);
         }
         match read(&flipped) {
-            Err(e) => assert!(e.to_string().contains("broken.ulg"), "{e}"),
+            Err(e) => assert!(names_the_file(&e), "{e:?}"),
             Ok(log) => {
                 // A readable log either ended cleanly or says why not; a source read from a log
                 // with a malformed record is an error.
@@ -413,7 +439,11 @@ fn truncated_and_corrupted_logs_error_cleanly() {
                     log.completeness
                 {
                     let e = log.series("sensor_combined.gyro_rad[0]").unwrap_err();
-                    assert!(e.to_string().contains("malformed record"), "{e}");
+                    assert!(
+                        matches!(&e, Error::Data { path: p, kind: DataErrorKind::Unreadable { detail }, .. }
+                            if *p == path && detail.contains("damaged message")),
+                        "{e:?}"
+                    );
                 }
             }
         }

@@ -5,10 +5,11 @@ mod common;
 
 use std::path::Path;
 
-use aerofdi::Config;
 use aerofdi::crossval::{crossval, plan};
+use aerofdi::error::{Allowed, ConfigErrorKind, DataErrorKind, Row};
 use aerofdi::evaluate::Settings;
 use aerofdi::stream::{Output, StreamSettings, monitor_csv};
+use aerofdi::{Config, Error};
 use aerofdi_core::Method;
 
 const CONFIG: &str = r#"
@@ -123,12 +124,15 @@ fn crossval_bad_input_is_an_error() {
             .replace(&format!("\n{key} = 0.3"), "")
             .replace(&format!("\n{key} = 1.0"), "");
         let bad = bad.replace(&format!("\n{key} = 5\n"), "\n");
-        let err = Config::parse(&bad, Path::new("bad.toml"))
-            .unwrap_err()
-            .to_string();
+        let err = Config::parse(&bad, Path::new("bad.toml")).unwrap_err();
+        let named = match key {
+            "threshold_margin" => "detection.threshold_margin".to_string(),
+            _ => format!("detection.{key}"),
+        };
         assert!(
-            err.contains("bad.toml") && err.contains(key),
-            "{key}: {err}"
+            matches!(&err, Error::Config { path: Some(p), key: k, kind: ConfigErrorKind::OutOfRange { allowed, .. } }
+                if p == Path::new("bad.toml") && *k == named && *allowed != Allowed::Finite),
+            "{key}: {err:?}"
         );
     }
 }
@@ -205,9 +209,12 @@ fn a_renamed_rescaled_column_gives_identical_declarations() {
         &mut out,
         Path::new("f.csv"),
     )
-    .unwrap_err()
-    .to_string();
-    assert!(err.contains("f.csv") && err.contains("`a`"), "{err}");
+    .unwrap_err();
+    assert!(
+        matches!(&err, Error::Data { path, column: Some(c), kind: DataErrorKind::MissingColumn { .. }, .. }
+            if path == Path::new("f.csv") && c == "a"),
+        "{err:?}"
+    );
 }
 
 #[test]
@@ -235,17 +242,25 @@ fn the_stream_refuses_times_out_of_order_and_a_trigger_past_the_end() {
             std::io::sink(),
             Path::new("s.csv"),
         )
-        .map_err(|e| e.to_string())
     };
     let err = run(csv(&f, &columns), None).unwrap_err();
     assert!(
-        err.contains("s.csv") && err.contains("line 22") && err.contains("increasing"),
-        "{err}"
+        matches!(&err, Error::Data { path, row: Some(Row::Line(22)), kind: DataErrorKind::RowTimeNotAfter { time, previous }, .. }
+            if path == Path::new("s.csv") && time == previous),
+        "{err:?}"
+    );
+    let msg = err.to_string();
+    assert!(
+        msg.starts_with("s.csv: line 22: time ") && msg.contains("increasing"),
+        "{msg}"
     );
     let ok = flight(50, 8, 0.05);
     let err = run(csv(&ok, &columns), Some(100.0)).unwrap_err();
-    assert!(err.contains("trigger time 100"), "{err}");
+    assert!(
+        matches!(err.data_kind(), Some(DataErrorKind::TriggerAfterEnd { trigger, last: Some(_), .. }) if *trigger == 100.0),
+        "{err:?}"
+    );
     let err = run(csv(&ok, &columns), Some(f64::NAN)).unwrap_err();
-    assert!(err.contains("finite"), "{err}");
+    assert!(err.to_string().contains("finite"), "{err}");
     assert!(run(csv(&ok, &columns), Some(1.0)).is_ok());
 }

@@ -8,11 +8,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result};
+use crate::error::{Allowed, ConfigErrorKind, Error, Result};
 
 mod rule;
 
-pub use rule::{Comparison, Condition, SampleRule};
+pub use rule::{Comparison, Condition, RuleError, SampleRule};
 
 /// One aircraft's configuration, as read from a TOML file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,27 +116,26 @@ impl Source {
         }
     }
 
-    fn validate(&self, what: &str) -> std::result::Result<(), String> {
+    /// Checks the keys of the signal `name` of `table` (`sensors`, `inputs`, `signals`).
+    fn validate(&self, table: &str, name: &str) -> Result<()> {
+        let key = |field: &str| format!("{table}.{name}.{field}");
+        let out_of_range = |field: &str, value: f64, allowed: Allowed| {
+            Err(Error::config(
+                key(field),
+                ConfigErrorKind::OutOfRange { value, allowed },
+            ))
+        };
         if !(self.scale.is_finite() && self.scale != 0.0) {
-            return Err(format!(
-                "{what}: scale must be a finite non-zero number, got {}",
-                self.scale
-            ));
+            return out_of_range("scale", self.scale, Allowed::FiniteNonZero);
         }
         if !self.offset.is_finite() {
-            return Err(format!(
-                "{what}: offset must be finite, got {}",
-                self.offset
-            ));
+            return out_of_range("offset", self.offset, Allowed::Finite);
         }
         if !(self.max_gap_s.is_finite() && self.max_gap_s > 0.0) {
-            return Err(format!(
-                "{what}: max_gap_s must be a positive number of seconds, got {}",
-                self.max_gap_s
-            ));
+            return out_of_range("max_gap_s", self.max_gap_s, Allowed::PositiveSeconds);
         }
         if self.source.as_deref().is_some_and(|s| s.trim().is_empty()) {
-            return Err(format!("{what}: source is empty"));
+            return Err(Error::config(key("source"), ConfigErrorKind::EmptySource));
         }
         Ok(())
     }
@@ -348,145 +347,165 @@ impl Config {
 
     /// Parses and validates configuration text; `path` is used in error messages.
     pub fn parse(text: &str, path: &Path) -> Result<Config> {
-        let config: Config = toml::from_str(text).map_err(|e| Error::Config {
-            path: path.to_path_buf(),
-            message: e.to_string().trim_end().to_string(),
+        let config: Config = toml::from_str(text).map_err(|e| {
+            let (key, kind) = parser_error(e.message(), e.to_string().trim_end(), text);
+            Error::config(key, kind).in_config_file(path)
         })?;
-        config.validate().map_err(|message| Error::Config {
-            path: path.to_path_buf(),
-            message,
-        })?;
+        config.validate().map_err(|e| e.in_config_file(path))?;
         Ok(config)
     }
 
-    /// Checks the values that TOML types alone cannot.
-    pub fn validate(&self) -> std::result::Result<(), String> {
+    /// Parses and validates a configuration given as JSON text with the keys of the TOML file
+    /// (e.g. from a Python dict); `name` stands for the file in error messages.
+    pub fn from_json(text: &str, name: &Path) -> Result<Config> {
+        let config: Config = serde_json::from_str(text).map_err(|e| {
+            let message = e.to_string();
+            let (key, kind) = parser_error(&message, &message, text);
+            Error::config(key, kind).in_config_file(name)
+        })?;
+        config.validate().map_err(|e| e.in_config_file(name))?;
+        Ok(config)
+    }
+
+    /// Checks the values that TOML types alone cannot. The error names no file
+    /// ([`Error::in_config_file`] adds it).
+    pub fn validate(&self) -> Result<()> {
+        let out_of_range = |key: &str, value: f64, allowed: Allowed| {
+            Err(Error::config(
+                key,
+                ConfigErrorKind::OutOfRange { value, allowed },
+            ))
+        };
         let d = &self.data;
         if !(d.sample_time.is_finite() && d.sample_time > 0.0) {
-            return Err(format!(
-                "data.sample_time must be a positive number of seconds, got {}",
-                d.sample_time
-            ));
+            return out_of_range("data.sample_time", d.sample_time, Allowed::PositiveSeconds);
         }
         if self.sensors.len() < 2 {
-            return Err(format!(
-                "at least 2 [[sensors]] are needed (each is modelled from the others), got {}",
-                self.sensors.len()
+            return Err(Error::config(
+                "sensors",
+                ConfigErrorKind::TooFewSensors {
+                    got: self.sensors.len(),
+                },
             ));
         }
         for (key, v) in [
-            ("min_duration_s", d.min_duration_s),
-            ("bridge_gaps_s", d.bridge_gaps_s),
+            ("data.min_duration_s", d.min_duration_s),
+            ("data.bridge_gaps_s", d.bridge_gaps_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
-                    "data.{key} must be a non-negative number of seconds, got {v}"
-                ));
+                return out_of_range(key, v, Allowed::NonNegativeSeconds);
             }
         }
         if !(d.segment_gap_s.is_finite() && d.segment_gap_s > d.sample_time) {
-            return Err(format!(
-                "data.segment_gap_s must be a number of seconds longer than data.sample_time ({}), \
-                 got {}",
-                d.sample_time, d.segment_gap_s
-            ));
+            return out_of_range(
+                "data.segment_gap_s",
+                d.segment_gap_s,
+                Allowed::LongerThanSampleTime(d.sample_time),
+            );
         }
         let mut seen: Vec<&str> = vec![d.time_column.as_str()];
         for (table, name, source) in self.named_sources() {
             if name.is_empty() {
-                return Err(format!("{table}: a name is empty"));
+                return Err(Error::config(table, ConfigErrorKind::EmptyName));
             }
             if seen.contains(&name) {
-                return Err(format!(
-                    "{table}: column `{name}` is listed twice (or is the time column)"
+                return Err(Error::config(
+                    table,
+                    ConfigErrorKind::DuplicateName {
+                        name: name.to_string(),
+                    },
                 ));
             }
             seen.push(name);
-            source.validate(&format!("{table} `{name}`"))?;
+            source.validate(table, name)?;
         }
         for s in &self.sensors {
             if let Some(a) = s.max_fault
                 && !(a.is_finite() && a > 0.0)
             {
-                return Err(format!(
-                    "sensors `{}`: max_fault must be a positive number, got {a}",
-                    s.name
-                ));
+                return out_of_range(
+                    &format!("sensors.{}.max_fault", s.name),
+                    a,
+                    Allowed::PositiveNumber,
+                );
             }
         }
         let st = &self.stepwise;
         let p_ok = |p: f64| p > 0.0 && p < 1.0;
         if !(p_ok(st.p_enter) && p_ok(st.p_remove) && st.p_enter < st.p_remove) {
-            return Err(format!(
-                "stepwise: need 0 < p_enter < p_remove < 1, got p_enter = {}, p_remove = {}",
-                st.p_enter, st.p_remove
+            return Err(Error::config(
+                "stepwise",
+                ConfigErrorKind::PValues {
+                    p_enter: st.p_enter,
+                    p_remove: st.p_remove,
+                },
             ));
         }
         if st.max_steps == 0 {
-            return Err("stepwise.max_steps must be at least 1".into());
+            return Err(Error::config("stepwise.max_steps", ConfigErrorKind::Zero));
         }
         let b = &self.bayes;
         if !(b.threshold > 0.0 && b.threshold < 1.0) {
-            return Err(format!(
-                "bayes.threshold must be in (0, 1), got {}",
-                b.threshold
-            ));
+            return out_of_range("bayes.threshold", b.threshold, Allowed::UnitInterval);
         }
         if !(b.alpha_distance.is_finite() && b.alpha_distance > 0.0) {
-            return Err(format!(
-                "bayes.alpha_distance must be positive, got {}",
-                b.alpha_distance
-            ));
+            return out_of_range("bayes.alpha_distance", b.alpha_distance, Allowed::Positive);
         }
         let det = &self.detection;
         if !(det.average_s.is_finite() && det.average_s > 0.0) {
-            return Err(format!(
-                "detection.average_s must be a positive number of seconds, got {}",
-                det.average_s
-            ));
+            return out_of_range(
+                "detection.average_s",
+                det.average_s,
+                Allowed::PositiveSeconds,
+            );
         }
         for (key, v) in [
-            ("slow_average_s", det.slow_average_s),
-            ("bias_time_constant_s", det.bias_time_constant_s),
-            ("release_s", det.release_s),
-            ("clear_s", det.clear_s),
+            ("detection.slow_average_s", det.slow_average_s),
+            ("detection.bias_time_constant_s", det.bias_time_constant_s),
+            ("detection.release_s", det.release_s),
+            ("detection.clear_s", det.clear_s),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(format!(
-                    "detection.{key} must be a number of seconds >= 0 (0: off), got {v}"
-                ));
+                return out_of_range(key, v, Allowed::SecondsOrOff);
             }
         }
         if det.bias_time_constant_s > 0.0 && det.bias_time_constant_s < d.sample_time {
-            return Err(format!(
-                "detection.bias_time_constant_s must be 0 (off) or at least the sample time \
-                 {} s, got {}",
-                d.sample_time, det.bias_time_constant_s
-            ));
+            return out_of_range(
+                "detection.bias_time_constant_s",
+                det.bias_time_constant_s,
+                Allowed::OffOrSampleTime(d.sample_time),
+            );
         }
         if !(det.false_alarms_per_hour.is_finite() && det.false_alarms_per_hour >= 0.0) {
-            return Err(format!(
-                "detection.false_alarms_per_hour must be a number >= 0, got {}",
-                det.false_alarms_per_hour
-            ));
+            return out_of_range(
+                "detection.false_alarms_per_hour",
+                det.false_alarms_per_hour,
+                Allowed::NonNegative,
+            );
         }
         if !(det.threshold_margin.is_finite() && det.threshold_margin >= 1.0) {
-            return Err(format!(
-                "detection.threshold_margin must be a number >= 1, got {}",
-                det.threshold_margin
-            ));
+            return out_of_range(
+                "detection.threshold_margin",
+                det.threshold_margin,
+                Allowed::AtLeastOne,
+            );
         }
         if det.persistence_n > aerofdi_core::MAX_WINDOW {
-            return Err(format!(
-                "detection.persistence_n must be at most {}, got {}",
-                aerofdi_core::MAX_WINDOW,
-                det.persistence_n
+            return Err(Error::config(
+                "detection.persistence_n",
+                ConfigErrorKind::TooLarge {
+                    value: det.persistence_n,
+                    max: aerofdi_core::MAX_WINDOW,
+                },
             ));
         }
         if det.persistence_m == 0 || det.persistence_m > det.persistence_n {
-            return Err(format!(
-                "detection: need 1 <= persistence_m <= persistence_n, got {} of {}",
-                det.persistence_m, det.persistence_n
+            return Err(Error::config(
+                "detection",
+                ConfigErrorKind::Persistence {
+                    m: det.persistence_m,
+                    n: det.persistence_n,
+                },
             ));
         }
         Ok(())
@@ -523,9 +542,57 @@ impl Config {
 /// Writes `config` as TOML (used by tools that generate configurations).
 pub fn to_toml(config: &Config) -> Result<String> {
     toml::to_string(config).map_err(|e| Error::Config {
-        path: PathBuf::from("<generated>"),
-        message: e.to_string(),
+        path: Some(PathBuf::from("<generated>")),
+        key: String::new(),
+        kind: ConfigErrorKind::Write {
+            message: e.to_string(),
+        },
     })
+}
+
+/// The key a parser's error (TOML or JSON) names and its kind, from its `message` (serde's
+/// words, which may be followed by the place), with `full` its whole text. `text` is the
+/// configuration, whose sample rule is parsed again to recover the rule's error.
+fn parser_error(message: &str, full: &str, text: &str) -> (String, ConfigErrorKind) {
+    let named = |prefix: &str| {
+        let rest = message.strip_prefix(prefix)?;
+        Some(rest.split_once('`')?.0.to_string())
+    };
+    let full = full.to_string();
+    if let Some(key) = named("unknown field `") {
+        return (key, ConfigErrorKind::UnknownKey { message: full });
+    }
+    if let Some(key) = named("missing field `") {
+        return (key, ConfigErrorKind::MissingKey { message: full });
+    }
+    if let Some(error) = rule_error(message, text) {
+        return (
+            "data.use_when".into(),
+            ConfigErrorKind::Rule {
+                error: Box::new(error),
+                message: full,
+            },
+        );
+    }
+    (String::new(), ConfigErrorKind::Syntax { message: full })
+}
+
+/// The sample rule's error when the parser's `message` is it: the rule of `text` (TOML or JSON)
+/// is found by parsing `text` as a generic value.
+fn rule_error(message: &str, text: &str) -> Option<RuleError> {
+    if !message.starts_with("sample rule") {
+        return None;
+    }
+    let rule = match toml::from_str::<toml::Table>(text) {
+        Ok(table) => table.get("data")?.get("use_when")?.as_str()?.to_string(),
+        Err(_) => {
+            let value: serde_json::Value = serde_json::from_str(text).ok()?;
+            value.get("data")?.get("use_when")?.as_str()?.to_string()
+        }
+    };
+    SampleRule::parse(&rule)
+        .err()
+        .filter(|e| message.starts_with(&e.to_string()))
 }
 
 #[cfg(test)]
@@ -621,24 +688,77 @@ source = "distance_sensor:1.current_distance"
         );
     }
 
+    /// The key and kind of the configuration error of `text`.
+    fn key_and_kind(text: &str) -> (String, ConfigErrorKind) {
+        match parse(text) {
+            Err(Error::Config {
+                path: Some(path),
+                key,
+                kind,
+            }) => {
+                assert_eq!(path, Path::new("test.toml"));
+                (key, kind)
+            }
+            other => panic!("not a configuration error: {other:?}"),
+        }
+    }
+
+    fn out_of_range(allowed: Allowed) -> impl Fn(&ConfigErrorKind) -> bool {
+        move |kind| matches!(kind, ConfigErrorKind::OutOfRange { allowed: a, .. } if *a == allowed)
+    }
+
     #[test]
     fn bad_source_keys_are_named() {
+        let (key, kind) = key_and_kind(&SOURCES.replace("scale = 1.943844", "scale = 0"));
+        assert_eq!(key, "sensors.tas.scale");
+        assert!(out_of_range(Allowed::FiniteNonZero)(&kind), "{kind:?}");
+        // The message names the signal as the table and its name.
         let msg = error_of(&SOURCES.replace("scale = 1.943844", "scale = 0"));
-        assert!(msg.contains("sensors `tas`: scale must be"), "{msg}");
-        let msg = error_of(&SOURCES.replace("max_gap_s = 0.25", "max_gap_s = -1"));
-        assert!(msg.contains("sensors `tas`: max_gap_s must be"), "{msg}");
-        let msg = error_of(&SOURCES.replace("\"hold\"", "\"cubic\""));
-        assert!(msg.contains("cubic") && msg.contains("linear"), "{msg}");
-        let msg = error_of(&SOURCES.replace("min_duration_s = 10", "min_duration_s = -1"));
-        assert!(msg.contains("data.min_duration_s"), "{msg}");
-        let msg = error_of(&SOURCES.replace("bridge_gaps_s = 2", "bridge_gaps_s = inf"));
-        assert!(msg.contains("data.bridge_gaps_s"), "{msg}");
-        let msg = error_of(&SOURCES.replace("name = \"zlaser\"", "name = \"b\""));
-        assert!(msg.contains("signals: column `b` is listed twice"), "{msg}");
-        let msg = error_of(&SOURCES.replace("source = \"distance", "sourc = \"distance"));
-        assert!(msg.contains("sourc"), "{msg}");
-        let msg = error_of(&SOURCES.replace("airspeed.true_airspeed_m_s", " "));
-        assert!(msg.contains("source is empty"), "{msg}");
+        assert!(
+            msg.contains("sensors `tas`: scale must be a finite non-zero number, got 0"),
+            "{msg}"
+        );
+        let (key, kind) = key_and_kind(&SOURCES.replace("max_gap_s = 0.25", "max_gap_s = -1"));
+        assert_eq!(key, "sensors.tas.max_gap_s");
+        assert!(out_of_range(Allowed::PositiveSeconds)(&kind), "{kind:?}");
+        let (_, kind) = key_and_kind(&SOURCES.replace("\"hold\"", "\"cubic\""));
+        assert!(
+            matches!(&kind, ConfigErrorKind::Syntax { message }
+                if message.contains("cubic") && message.contains("linear")),
+            "{kind:?}"
+        );
+        let (key, kind) =
+            key_and_kind(&SOURCES.replace("min_duration_s = 10", "min_duration_s = -1"));
+        assert_eq!(key, "data.min_duration_s");
+        assert!(out_of_range(Allowed::NonNegativeSeconds)(&kind), "{kind:?}");
+        let (key, kind) =
+            key_and_kind(&SOURCES.replace("bridge_gaps_s = 2", "bridge_gaps_s = inf"));
+        assert_eq!(key, "data.bridge_gaps_s");
+        assert!(
+            matches!(kind, ConfigErrorKind::OutOfRange { value, .. } if value == f64::INFINITY)
+        );
+        let (key, kind) = key_and_kind(&SOURCES.replace("name = \"zlaser\"", "name = \"b\""));
+        assert_eq!(key, "signals");
+        assert_eq!(kind, ConfigErrorKind::DuplicateName { name: "b".into() });
+        let (key, kind) =
+            key_and_kind(&SOURCES.replace("source = \"distance", "sourc = \"distance"));
+        assert_eq!(key, "sourc");
+        assert!(
+            matches!(kind, ConfigErrorKind::UnknownKey { .. }),
+            "{kind:?}"
+        );
+        let (key, kind) = key_and_kind(&SOURCES.replace("airspeed.true_airspeed_m_s", " "));
+        assert_eq!(key, "sensors.tas.source");
+        assert_eq!(kind, ConfigErrorKind::EmptySource);
+    }
+
+    #[test]
+    fn a_name_with_dots_is_one_signal() {
+        let text = SOURCES.replace("name = \"tas\"", "name = \"a.b\"");
+        let (key, _) = key_and_kind(&text.replace("scale = 1.943844", "scale = 0"));
+        assert_eq!(key, "sensors.a.b.scale");
+        let msg = error_of(&text.replace("scale = 1.943844", "scale = 0"));
+        assert!(msg.contains("sensors `a.b`: scale must be"), "{msg}");
     }
 
     #[test]
@@ -654,31 +774,101 @@ source = "distance_sensor:1.current_distance"
 
     #[test]
     fn unknown_key_is_named() {
+        let (key, kind) = key_and_kind(&MINIMAL.replace("unit = \"deg\"", "units = \"deg\""));
+        assert_eq!(key, "units");
+        assert!(
+            matches!(kind, ConfigErrorKind::UnknownKey { .. }),
+            "{kind:?}"
+        );
+        // The parser's message says where: the file and the line.
         let msg = error_of(&MINIMAL.replace("unit = \"deg\"", "units = \"deg\""));
-        assert!(msg.contains("test.toml") && msg.contains("units"), "{msg}");
+        assert!(
+            msg.starts_with("test.toml: ") && msg.contains("line 9"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn missing_key_is_named() {
-        let msg = error_of(&MINIMAL.replace("time_column = \"t\"", ""));
-        assert!(msg.contains("time_column"), "{msg}");
+        let (key, kind) = key_and_kind(&MINIMAL.replace("time_column = \"t\"", ""));
+        assert_eq!(key, "time_column");
+        assert!(
+            matches!(kind, ConfigErrorKind::MissingKey { .. }),
+            "{kind:?}"
+        );
     }
 
     #[test]
     fn bad_values_are_named() {
-        let msg = error_of(&MINIMAL.replace("max_fault = 2", "max_fault = -2"));
-        assert!(msg.contains("max_fault") && msg.contains("`a`"), "{msg}");
-        let msg = error_of(&format!("{MINIMAL}\n[stepwise]\np_enter = 0.2\n"));
-        assert!(msg.contains("p_enter"), "{msg}");
-        let msg = error_of(&MINIMAL.replace("name = \"c\"", "name = \"a\""));
-        assert!(msg.contains("`a`") && msg.contains("twice"), "{msg}");
-        let msg = error_of(&MINIMAL.replace("a > 1 and", "a >> 1 and"));
-        assert!(msg.contains("unknown comparison `>>`"), "{msg}");
+        let (key, kind) = key_and_kind(&MINIMAL.replace("max_fault = 2", "max_fault = -2"));
+        assert_eq!(key, "sensors.a.max_fault");
+        assert!(out_of_range(Allowed::PositiveNumber)(&kind), "{kind:?}");
+        let (key, kind) = key_and_kind(&format!("{MINIMAL}\n[stepwise]\np_enter = 0.2\n"));
+        assert_eq!(key, "stepwise");
+        assert_eq!(
+            kind,
+            ConfigErrorKind::PValues {
+                p_enter: 0.2,
+                p_remove: 0.1
+            }
+        );
+        let (key, kind) = key_and_kind(&MINIMAL.replace("name = \"c\"", "name = \"a\""));
+        assert_eq!(key, "inputs");
+        assert_eq!(kind, ConfigErrorKind::DuplicateName { name: "a".into() });
+        let rule_error = |text: &str| match key_and_kind(text) {
+            (key, ConfigErrorKind::Rule { error, .. }) if key == "data.use_when" => *error,
+            other => panic!("not a sample-rule error: {other:?}"),
+        };
+        let rule = "a >> 1 and b <= -2.5".to_string();
+        assert_eq!(
+            rule_error(&MINIMAL.replace("a > 1 and", "a >> 1 and")),
+            RuleError::UnknownComparison {
+                rule,
+                comparison: ">>".into()
+            }
+        );
+        assert!(matches!(
+            rule_error(&MINIMAL.replace("a > 1 and", "a > one and")),
+            RuleError::NotANumber { value, .. } if value == "one"
+        ));
+        assert!(matches!(
+            rule_error(&MINIMAL.replace("a > 1 and", "and")),
+            RuleError::NotACondition { part, .. } if part.is_empty()
+        ));
         let msg = error_of(&MINIMAL.replace("a > 1 and", "a > one and"));
         assert!(msg.contains("`one` is not a number"), "{msg}");
-        let msg = error_of(&MINIMAL.replace("a > 1 and", "and"));
-        assert!(msg.contains("not of the form"), "{msg}");
-        let msg = error_of(&MINIMAL.replace("sample_time = 0.1", "sample_time = 0"));
-        assert!(msg.contains("sample_time"), "{msg}");
+        let (key, kind) = key_and_kind(&MINIMAL.replace("sample_time = 0.1", "sample_time = 0"));
+        assert_eq!(key, "data.sample_time");
+        assert!(out_of_range(Allowed::PositiveSeconds)(&kind), "{kind:?}");
+    }
+
+    #[test]
+    fn checks_in_memory_name_no_file() {
+        let mut c = parse(MINIMAL).unwrap();
+        c.detection.persistence_m = 0;
+        let e = c.validate().unwrap_err();
+        assert!(
+            matches!(&e, Error::Config { path: None, key, kind: ConfigErrorKind::Persistence { m: 0, n: 5 } } if key == "detection"),
+            "{e:?}"
+        );
+        assert_eq!(
+            e.to_string(),
+            "detection: need 1 <= persistence_m <= persistence_n, got 0 of 5"
+        );
+    }
+
+    #[test]
+    fn json_is_checked_as_toml_is() {
+        let json = r#"{"data": {"time_column": "t", "sample_time": 0.1, "use_when": "a >> 1"},
+            "sensors": [{"name": "a"}, {"name": "b"}]}"#;
+        let e = Config::from_json(json, Path::new("<dict>")).unwrap_err();
+        assert!(
+            matches!(&e, Error::Config { key, kind: ConfigErrorKind::Rule { .. }, .. } if key == "data.use_when"),
+            "{e:?}"
+        );
+        assert!(
+            e.to_string().starts_with("<dict>: sample rule `a >> 1`"),
+            "{e}"
+        );
     }
 }

@@ -64,14 +64,13 @@ impl SampleRule {
     }
 
     /// Parses `column op number [and column op number ...]`.
-    pub fn parse(text: &str) -> std::result::Result<SampleRule, String> {
+    pub fn parse(text: &str) -> Result<SampleRule, RuleError> {
         let mut conditions = Vec::new();
+        let rule = || text.to_string();
         for part in split_and(text) {
             let tokens: Vec<&str> = part.split_whitespace().collect();
             let [column, op, value] = tokens[..] else {
-                return Err(format!(
-                    "sample rule `{text}`: `{part}` is not of the form `column > number`"
-                ));
+                return Err(RuleError::NotACondition { rule: rule(), part });
             };
             let comparison = match op {
                 ">" => Comparison::Greater,
@@ -79,16 +78,21 @@ impl SampleRule {
                 "<" => Comparison::Less,
                 "<=" => Comparison::LessEqual,
                 _ => {
-                    return Err(format!(
-                        "sample rule `{text}`: unknown comparison `{op}` (use >, >=, < or <=)"
-                    ));
+                    return Err(RuleError::UnknownComparison {
+                        rule: rule(),
+                        comparison: op.to_string(),
+                    });
                 }
             };
-            let value: f64 = value
-                .parse()
-                .map_err(|_| format!("sample rule `{text}`: `{value}` is not a number"))?;
+            let value: f64 = value.parse().map_err(|_| RuleError::NotANumber {
+                rule: rule(),
+                value: value.to_string(),
+            })?;
             if !value.is_finite() {
-                return Err(format!("sample rule `{text}`: `{value}` is not finite"));
+                return Err(RuleError::NotFinite {
+                    rule: rule(),
+                    value,
+                });
             }
             conditions.push(Condition {
                 column: column.to_string(),
@@ -97,7 +101,7 @@ impl SampleRule {
             });
         }
         if conditions.is_empty() {
-            return Err("sample rule is empty".into());
+            return Err(RuleError::Empty);
         }
         Ok(SampleRule { conditions })
     }
@@ -106,6 +110,23 @@ impl SampleRule {
     pub fn columns(&self) -> impl Iterator<Item = &str> {
         self.conditions.iter().map(|c| c.column.as_str())
     }
+}
+
+/// Why a sample rule's text cannot be read; `rule` is the whole text.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RuleError {
+    /// A part between `and`s is not three words.
+    #[error("sample rule `{rule}`: `{part}` is not of the form `column > number`")]
+    NotACondition { rule: String, part: String },
+    #[error("sample rule `{rule}`: unknown comparison `{comparison}` (use >, >=, < or <=)")]
+    UnknownComparison { rule: String, comparison: String },
+    #[error("sample rule `{rule}`: `{value}` is not a number")]
+    NotANumber { rule: String, value: String },
+    #[error("sample rule `{rule}`: `{value}` is not finite")]
+    NotFinite { rule: String, value: f64 },
+    #[error("sample rule is empty")]
+    Empty,
 }
 
 /// Splits on the word `and` (whitespace-separated), keeping empty parts so that they error.

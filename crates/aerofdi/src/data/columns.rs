@@ -6,7 +6,7 @@ use std::path::Path;
 
 use super::{Flight, Header, Plan, Table, flight_of, table_signals};
 use crate::config::Config;
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result, Row};
 
 /// A flight from named columns of equal length: the time column (`data.time_column`) and every
 /// configured source, found by name as in a CSV header (extra columns are ignored); NaN is a
@@ -17,23 +17,23 @@ pub fn flight_from_columns(
     config: &Config,
     columns: &[(String, Vec<f64>)],
 ) -> Result<Flight> {
-    let err = |message: String| Error::Data {
-        path: name.to_path_buf(),
-        message,
-    };
     let plan = Plan::of(config);
     let header = Header::new(&::csv::StringRecord::from(
         columns.iter().map(|(n, _)| n.as_str()).collect::<Vec<_>>(),
     ));
     let rows = columns.first().map_or(0, |(_, c)| c.len());
     if let Some((other, c)) = columns.iter().find(|(_, c)| c.len() != rows) {
-        return Err(err(format!(
-            "column `{other}` has {} rows, column `{}` has {rows}: columns must have equal lengths",
-            c.len(),
-            columns[0].0
-        )));
+        return Err(Error::data_in_column(
+            name,
+            other,
+            DataErrorKind::UnequalLengths {
+                rows: c.len(),
+                first: columns[0].0.clone(),
+                first_rows: rows,
+            },
+        ));
     }
-    let find = |wanted: &str, role: &str| header.find(wanted, role).map_err(err);
+    let find = |wanted: &str, role: &str| header.find(name, wanted, role);
     let time_col = find(&plan.time_column, "time column")?;
     let wanted: Vec<usize> = plan
         .wanted
@@ -44,7 +44,7 @@ pub fn flight_from_columns(
         time: columns[time_col].1.clone(),
         columns: wanted.iter().map(|&c| columns[c].1.clone()).collect(),
         time_name: columns[time_col].0.clone(),
-        row_label: Box::new(|k| format!("row {}", k + 1)),
+        row_label: Box::new(|k| Row::Number(k + 1)),
     };
     let signals = table_signals(name, config, &plan, table)?;
     flight_of(signals, config, &plan)
@@ -110,8 +110,9 @@ name = "u"
         missing.retain(|(n, _)| n != "b");
         let e = flight_from_columns("frame".as_ref(), &config(), &missing).unwrap_err();
         assert!(
-            e.to_string().contains("column `b` (sensor) not found"),
-            "{e}"
+            matches!(&e, Error::Data { column: Some(c), kind: DataErrorKind::MissingColumn { role, .. }, .. }
+                if c == "b" && role == "sensor"),
+            "{e:?}"
         );
         let e = flight_from_columns(
             "frame".as_ref(),
@@ -119,14 +120,25 @@ name = "u"
             &frame(vec![0.0, f64::NAN], vec![1.0, 1.0]),
         )
         .unwrap_err();
+        assert!(
+            matches!(&e, Error::Data { row: Some(Row::Number(2)), column: Some(c), kind: DataErrorKind::TimeNotFinite, .. } if c == "t"),
+            "{e:?}"
+        );
         assert!(e.to_string().contains("row 2, column `t`"), "{e}");
         let mut hole = frame(vec![0.0, 0.1], vec![1.0, 1.0]);
         hole[3].1[1] = f64::NAN;
         let e = flight_from_columns("frame".as_ref(), &config(), &hole).unwrap_err();
-        assert!(e.to_string().contains("row 2 column `b`"), "{e}");
+        assert!(
+            matches!(e.data_kind(), Some(DataErrorKind::MissingValues { count: 1, cells })
+                if cells[0].row == Row::Number(2) && cells[0].column == "b"),
+            "{e:?}"
+        );
         let mut short = frame(vec![0.0, 0.1], vec![1.0, 1.0]);
         short[2].1.pop();
         let e = flight_from_columns("frame".as_ref(), &config(), &short).unwrap_err();
-        assert!(e.to_string().contains("equal lengths"), "{e}");
+        assert!(
+            matches!(&e, Error::Data { column: Some(c), kind: DataErrorKind::UnequalLengths { rows: 1, first_rows: 2, .. }, .. } if c == "u"),
+            "{e:?}"
+        );
     }
 }

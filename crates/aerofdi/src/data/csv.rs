@@ -3,9 +3,9 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::data::{Flight, Plan, Table};
+use crate::data::{Flight, Plan, Table, unreadable};
 
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result, Row};
 
 /// Reads a CSV flight log with the columns `config` names.
 ///
@@ -19,16 +19,12 @@ pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
 
 /// The time column and the raw columns of `plan`, by header name.
 pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
-    let err = |message: String| Error::Data {
-        path: path.to_path_buf(),
-        message,
-    };
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_path(path)
         .map_err(|e| csv_error(path, e))?;
     let header = Header::new(reader.headers().map_err(|e| csv_error(path, e))?);
-    let find = |name: &str, role: &str| header.find(name, role).map_err(err);
+    let find = |name: &str, role: &str| header.find(path, name, role);
 
     let time_col = find(&plan.time_column, "time column")?;
     let cols: Vec<usize> = plan
@@ -48,7 +44,7 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
             Err(e) => return Err(csv_error(path, e)),
         }
         let line = record.position().map_or(0, |p| p.line());
-        let cell = |col: usize| header.number(&record, col).map_err(err);
+        let cell = |col: usize| header.number(path, &record, col);
         time.push(cell(time_col)?);
         for (column, &c) in columns.iter_mut().zip(&cols) {
             column.push(cell(c)?);
@@ -56,13 +52,16 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
         lines.push(line);
     }
     if time.is_empty() {
-        return Err(err("no data rows after the header".into()));
+        return Err(Error::data(
+            path,
+            DataErrorKind::NoRows { after_header: true },
+        ));
     }
     Ok(Table {
         time,
         columns,
         time_name: header.names[time_col].clone(),
-        row_label: Box::new(move |k| format!("line {}", lines[k])),
+        row_label: Box::new(move |k| Row::Line(lines[k])),
     })
 }
 
@@ -80,24 +79,31 @@ impl Header {
         }
     }
 
-    /// The index of column `name`; `role` says what it is for, in the error.
-    pub fn find(&self, name: &str, role: &str) -> std::result::Result<usize, String> {
+    /// The index of column `name` of the file `path`; `role` says what it is for, in the error.
+    pub fn find(&self, path: &Path, name: &str, role: &str) -> Result<usize> {
         let mut hits = self.names.iter().enumerate().filter(|(_, h)| *h == name);
-        match (hits.next(), hits.next()) {
-            (Some((k, _)), None) => Ok(k),
-            (Some(_), Some(_)) => Err(format!(
-                "column `{name}` ({role}) appears more than once in the header"
-            )),
-            (None, _) if self.names.iter().all(|h| h.is_empty()) => Err(format!(
-                "column `{name}` ({role}) not found: the file has no header row (it is empty or \
-                 starts with an empty line)"
-            )),
-            (None, _) => Err(format!(
-                "column `{name}` ({role}) not found; the header has: {}{}",
-                excerpt(&self.names.join(", ")),
-                self.delimiter_hint()
-            )),
-        }
+        let role = role.to_string();
+        let kind = match (hits.next(), hits.next()) {
+            (Some((k, _)), None) => return Ok(k),
+            (Some(_), Some(_)) => DataErrorKind::DuplicateColumn {
+                role,
+                detail: "appears more than once in the header".into(),
+            },
+            (None, _) if self.names.iter().all(|h| h.is_empty()) => DataErrorKind::MissingColumn {
+                role,
+                detail: ": the file has no header row (it is empty or starts with an empty line)"
+                    .into(),
+            },
+            (None, _) => DataErrorKind::MissingColumn {
+                role,
+                detail: format!(
+                    "; the header has: {}{}",
+                    excerpt(&self.names.join(", ")),
+                    self.delimiter_hint()
+                ),
+            },
+        };
+        Err(Error::data_in_column(path, name, kind))
     }
 
     /// A hint when the header is one column holding another common delimiter.
@@ -113,22 +119,22 @@ impl Header {
         }
     }
 
-    /// The number in column `col` of `record`; an empty cell is a missing value (NaN).
-    pub fn number(
-        &self,
-        record: &::csv::StringRecord,
-        col: usize,
-    ) -> std::result::Result<f64, String> {
+    /// The number in column `col` of `record` of the file `path`; an empty cell is a missing
+    /// value (NaN).
+    pub fn number(&self, path: &Path, record: &::csv::StringRecord, col: usize) -> Result<f64> {
         let text = record.get(col).unwrap_or("").trim();
         if text.is_empty() {
             return Ok(f64::NAN);
         }
         text.parse::<f64>().map_err(|_| {
             let line = record.position().map_or(0, |p| p.line());
-            format!(
-                "line {line}, column `{}`: `{}` is not a number",
-                excerpt(self.names.get(col).map_or("?", String::as_str)),
-                excerpt(text)
+            Error::data_at(
+                path,
+                Row::Line(line),
+                Some(excerpt(self.names.get(col).map_or("?", String::as_str))),
+                DataErrorKind::NotANumber {
+                    text: excerpt(text),
+                },
             )
         })
     }
@@ -145,16 +151,15 @@ pub(crate) fn excerpt(text: &str) -> String {
     }
 }
 
-fn csv_error(path: &Path, e: ::csv::Error) -> Error {
+/// A CSV reader's error: an I/O error as such, anything else (a ragged row, bad UTF-8) as an
+/// unreadable file.
+pub(crate) fn csv_error(path: &Path, e: ::csv::Error) -> Error {
     match e.kind() {
         ::csv::ErrorKind::Io(_) => match e.into_kind() {
             ::csv::ErrorKind::Io(io) => Error::io(path, io),
             _ => unreachable!("kind checked above"),
         },
-        _ => Error::Data {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        },
+        _ => unreadable(path, e),
     }
 }
 
@@ -198,6 +203,16 @@ name = "c"
         read(text).unwrap_err().to_string()
     }
 
+    /// The row, column and kind of the data error of `text`.
+    fn kind_of(text: &str) -> (Option<Row>, Option<String>, DataErrorKind) {
+        match read(text).unwrap_err() {
+            Error::Data {
+                row, column, kind, ..
+            } => (row, column, kind),
+            other => panic!("not a data error: {other:?}"),
+        }
+    }
+
     #[test]
     fn reads_columns_in_any_order_and_applies_the_rule() {
         let f =
@@ -217,13 +232,24 @@ name = "c"
 
     #[test]
     fn missing_column_is_named() {
+        let (row, column, kind) = kind_of("t,a,c,speed\n0,1,2,3\n");
+        assert_eq!((row, column.as_deref()), (None, Some("b")));
+        assert!(
+            matches!(&kind, DataErrorKind::MissingColumn { role, .. } if role == "sensor"),
+            "{kind:?}"
+        );
         let msg = error_of("t,a,c,speed\n0,1,2,3\n");
-        assert!(msg.contains("column `b` (sensor) not found"), "{msg}");
-        assert!(msg.contains(".csv"), "{msg}");
+        assert!(
+            msg.contains(".csv: column `b` (sensor) not found; the header has: t, a, c, speed"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn non_numeric_cell_is_located() {
+        let (row, column, kind) = kind_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,x2,3,20\n");
+        assert_eq!((row, column.as_deref()), (Some(Row::Line(3)), Some("b")));
+        assert_eq!(kind, DataErrorKind::NotANumber { text: "x2".into() });
         let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,x2,3,20\n");
         assert!(
             msg.contains("line 3, column `b`: `x2` is not a number"),
@@ -233,51 +259,88 @@ name = "c"
 
     #[test]
     fn non_finite_values_in_used_rows_are_counted_and_located() {
+        let (_, _, kind) = kind_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,inf,2,,20\n0.2,NaN,2,3,20\n");
+        let DataErrorKind::MissingValues { count, cells } = kind else {
+            panic!("not missing values: {kind:?}");
+        };
+        assert_eq!(count, 3);
+        let cells: Vec<(Row, &str, String)> = cells
+            .iter()
+            .map(|c| (c.row, c.column.as_str(), c.value.to_string()))
+            .collect();
+        assert_eq!(
+            cells,
+            [
+                (Row::Line(3), "a", "inf".to_string()),
+                (Row::Line(3), "c", "NaN".to_string()),
+                (Row::Line(4), "a", "NaN".to_string())
+            ]
+        );
         let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,inf,2,,20\n0.2,NaN,2,3,20\n");
-        assert!(msg.contains("3 missing or non-finite"), "{msg}");
-        assert!(msg.contains("line 3 column `a` (inf)"), "{msg}");
-        assert!(msg.contains("line 3 column `c` (NaN)"), "{msg}");
-        assert!(msg.contains("line 4 column `a` (NaN)"), "{msg}");
+        assert!(
+            msg.contains(
+                "3 missing or non-finite value(s) in rows the sample rule uses: line 3 column \
+                 `a` (inf), line 3 column `c` (NaN), line 4 column `a` (NaN)"
+            ),
+            "{msg}"
+        );
     }
 
     #[test]
     fn time_must_increase() {
-        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,2,3,20\n0.1,1,2,3,20\n");
-        assert!(
-            msg.contains("line 4, column `t`: time 0.1 does not increase"),
-            "{msg}"
+        let (row, column, kind) =
+            kind_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,2,3,20\n0.1,1,2,3,20\n");
+        assert_eq!((row, column.as_deref()), (Some(Row::Line(4)), Some("t")));
+        assert_eq!(
+            kind,
+            DataErrorKind::TimeNotIncreasing {
+                time: 0.1,
+                previous: 0.1
+            }
         );
     }
 
     #[test]
     fn time_step_must_match_the_config() {
-        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.2,1,2,3,20\n0.4,1,2,3,20\n");
-        assert!(
-            msg.contains("steps by 0.2 s") && msg.contains("0.1 s"),
-            "{msg}"
+        let (_, _, kind) = kind_of("t,a,b,c,speed\n0,1,2,3,20\n0.2,1,2,3,20\n0.4,1,2,3,20\n");
+        assert_eq!(
+            kind,
+            DataErrorKind::TimeStep {
+                median: 0.2,
+                sample_time: 0.1
+            }
         );
     }
 
     #[test]
     fn a_flight_without_used_rows_is_an_error() {
-        let msg = error_of("t,a,b,c,speed\n0,1,2,3,0\n0.1,1,2,3,0\n");
-        assert!(
-            msg.contains("no row satisfies the sample rule `speed > 10`"),
-            "{msg}"
+        let (_, _, kind) = kind_of("t,a,b,c,speed\n0,1,2,3,0\n0.1,1,2,3,0\n");
+        assert_eq!(
+            kind,
+            DataErrorKind::NoUsedRows {
+                rule: "speed > 10".into(),
+                rows: 2,
+                missing: 0
+            }
         );
     }
 
     #[test]
     fn ragged_rows_are_reported() {
-        let msg = error_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,2\n");
-        assert!(msg.contains("line: 3") && msg.contains("3 fields"), "{msg}");
+        let (_, _, kind) = kind_of("t,a,b,c,speed\n0,1,2,3,20\n0.1,1,2\n");
+        assert!(
+            matches!(&kind, DataErrorKind::Unreadable { detail }
+                if detail.contains("line: 3") && detail.contains("3 fields")),
+            "{kind:?}"
+        );
     }
 
     #[test]
     fn missing_file_names_the_path() {
-        let msg = read_csv(Path::new("/nonexistent/f.csv"), &config())
-            .unwrap_err()
-            .to_string();
-        assert!(msg.contains("/nonexistent/f.csv"), "{msg}");
+        let e = read_csv(Path::new("/nonexistent/f.csv"), &config()).unwrap_err();
+        assert!(
+            matches!(&e, Error::Io { path, .. } if path == Path::new("/nonexistent/f.csv")),
+            "{e:?}"
+        );
     }
 }

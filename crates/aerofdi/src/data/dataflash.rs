@@ -22,9 +22,9 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::data::Series;
 use crate::data::resample::sort_samples;
-use crate::error::{Error, Result};
+use crate::data::{Series, unreadable};
+use crate::error::{DataErrorKind, Error, Result};
 
 const HEAD: [u8; 2] = [0xA3, 0x95];
 const FMT_TYPE: u8 = 128;
@@ -162,10 +162,7 @@ impl DataFlash {
 
     /// Parses DataFlash bytes; `path` names the file in errors.
     pub fn parse(bytes: &[u8], path: &Path) -> Result<DataFlash> {
-        let err = |message: String| Error::Data {
-            path: path.to_path_buf(),
-            message,
-        };
+        let err = |message: String| unreadable(path, message);
         if bytes.len() < 3 || bytes[..2] != HEAD || bytes[2] != FMT_TYPE {
             return Err(err(
                 "not a DataFlash log: it does not start with an FMT message (0xA3 0x95 0x80)"
@@ -248,27 +245,32 @@ impl DataFlash {
 
     /// The samples of `source` (`MSG.Field` or `MSG[instance].Field`): time from `TimeUS`.
     pub fn series(&self, source: &str) -> Result<Series> {
-        let err = |message: String| Error::Data {
-            path: self.path.clone(),
-            message,
+        let err = |detail: String| {
+            Error::data_in_column(&self.path, source, DataErrorKind::SourceNotFound { detail })
         };
-        let (name, instance, field) = parse_source(source).map_err(&err)?;
+        let (name, instance, field) = parse_source(source).ok_or_else(|| {
+            Error::data_in_column(
+                &self.path,
+                source,
+                DataErrorKind::BadSource {
+                    expected: "`MSG.Field` or `MSG[instance].Field` (DataFlash)".into(),
+                },
+            )
+        })?;
         let msg = self.message(name).ok_or_else(|| {
             err(format!(
-                "source `{source}`: the log defines no message `{name}` (see `aerofdi inspect`)"
+                "the log defines no message `{name}` (see `aerofdi inspect`)"
             ))
         })?;
         let k = msg.field(field).ok_or_else(|| {
             err(format!(
-                "source `{source}`: message `{name}` has no field `{field}`; its fields are: {}",
+                "message `{name}` has no field `{field}`; its fields are: {}",
                 msg.labels.join(", ")
             ))
         })?;
-        let t = msg.field("TimeUS").ok_or_else(|| {
-            err(format!(
-                "source `{source}`: message `{name}` has no `TimeUS` field"
-            ))
-        })?;
+        let t = msg
+            .field("TimeUS")
+            .ok_or_else(|| err(format!("message `{name}` has no `TimeUS` field")))?;
         let mut time: Vec<f64> = msg.values(t).iter().map(|us| us / 1e6).collect();
         let mut values = msg.values(k);
         if let Some(i) = instance {
@@ -277,7 +279,7 @@ impl DataFlash {
                 .find_map(|l| msg.field(l))
                 .ok_or_else(|| {
                     err(format!(
-                        "source `{source}`: message `{name}` has no instance field (I, Instance \
+                        "message `{name}` has no instance field (I, Instance \
                          or C)"
                     ))
                 })?;
@@ -293,7 +295,7 @@ impl DataFlash {
             values = pick(values);
             if time.is_empty() {
                 return Err(err(format!(
-                    "source `{source}`: message `{name}` has no messages of instance {i}"
+                    "message `{name}` has no messages of instance {i}"
                 )));
             }
         }
@@ -352,22 +354,17 @@ fn parse_fmt(p: &[u8]) -> std::result::Result<MessageType, String> {
 }
 
 /// `MSG.Field` or `MSG[i].Field` → (message, instance, field).
-fn parse_source(source: &str) -> std::result::Result<(&str, Option<u8>, &str), String> {
-    let bad = || {
-        format!(
-            "source `{source}` is not of the form `MSG.Field` or `MSG[instance].Field` (DataFlash)"
-        )
-    };
-    let (msg, field) = source.split_once('.').ok_or_else(bad)?;
+fn parse_source(source: &str) -> Option<(&str, Option<u8>, &str)> {
+    let (msg, field) = source.split_once('.')?;
     let (name, instance) = match msg.split_once('[') {
         Some((name, rest)) => {
-            let i = rest.strip_suffix(']').ok_or_else(bad)?;
-            (name, Some(i.parse::<u8>().map_err(|_| bad())?))
+            let i = rest.strip_suffix(']')?;
+            (name, Some(i.parse::<u8>().ok()?))
         }
         None => (msg, None),
     };
     if name.is_empty() || field.is_empty() {
-        return Err(bad());
+        return None;
     }
-    Ok((name, instance, field))
+    Some((name, instance, field))
 }

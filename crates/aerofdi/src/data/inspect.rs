@@ -3,9 +3,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::data::Format;
 use crate::data::dataflash::DataFlash;
 use crate::data::ulog::ULog;
+use crate::data::{Format, unreadable};
 use crate::error::{Error, Result};
 
 /// How many parameters are listed.
@@ -165,10 +165,7 @@ fn dataflash(log: &DataFlash) -> String {
 }
 
 fn csv(path: &Path) -> Result<String> {
-    let fail = |e: ::csv::Error| Error::Data {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
+    let fail = |e: ::csv::Error| unreadable(path, e);
     let mut reader = ::csv::Reader::from_path(path).map_err(fail)?;
     let header: Vec<String> = reader
         .headers()
@@ -211,10 +208,7 @@ fn parquet(path: &Path) -> Result<String> {
 #[cfg(feature = "parquet")]
 fn parquet_unguarded(path: &Path) -> Result<String> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
-    let fail = |e: parquet::errors::ParquetError| Error::Data {
-        path: path.to_path_buf(),
-        message: format!("Parquet: {e}"),
-    };
+    let fail = |e: parquet::errors::ParquetError| unreadable(path, format!("Parquet: {e}"));
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let pages = file.try_clone().map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(fail)?;
@@ -256,8 +250,8 @@ fn parquet_unguarded(path: &Path) -> Result<String> {
 
 #[cfg(not(feature = "parquet"))]
 fn parquet(path: &Path) -> Result<String> {
-    Err(Error::Data {
-        path: path.to_path_buf(),
-        message: "this build of aerofdi has no Parquet support (cargo feature `parquet`)".into(),
-    })
+    Err(Error::data(
+        path,
+        crate::error::DataErrorKind::NoParquetSupport,
+    ))
 }

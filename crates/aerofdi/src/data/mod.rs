@@ -32,7 +32,7 @@ pub use self::csv::read_csv;
 pub use self::flight::Flight;
 
 use crate::config::{Config, Source};
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, MissingCell, Result, Row};
 
 /// How many bad cells an error message lists before it only counts.
 const LISTED: usize = 5;
@@ -62,12 +62,7 @@ impl Format {
             Some("parquet" | "pq") => Ok(Format::Parquet),
             Some("ulg") => Ok(Format::ULog),
             Some("bin") => Ok(Format::DataFlash),
-            _ => Err(Error::Data {
-                path: path.to_path_buf(),
-                message: "unknown flight file extension: use .csv, .parquet, .ulg (PX4 ULog) or \
-                          .bin (ArduPilot DataFlash)"
-                    .into(),
-            }),
+            _ => Err(Error::data(path, DataErrorKind::UnknownFormat)),
         }
     }
 }
@@ -122,10 +117,7 @@ fn read_parquet_signals(path: &Path, config: &Config, plan: &Plan) -> Result<Sig
 
 #[cfg(not(feature = "parquet"))]
 fn read_parquet_signals(path: &Path, _config: &Config, _plan: &Plan) -> Result<Signals> {
-    Err(Error::Data {
-        path: path.to_path_buf(),
-        message: "this build of aerofdi has no Parquet support (cargo feature `parquet`)".into(),
-    })
+    Err(Error::data(path, DataErrorKind::NoParquetSupport))
 }
 
 /// An error naming the first flight file given twice (the same file after links and relative
@@ -135,17 +127,26 @@ pub fn refuse_repeated_flights(paths: &[&Path]) -> Result<()> {
     for &path in paths {
         let canonical = crate::output::resolve(path)?;
         if let Some((_, first)) = seen.iter().find(|(c, _)| *c == canonical) {
-            return Err(Error::Data {
-                path: path.to_path_buf(),
-                message: format!(
-                    "this flight is given twice (also as {}): each flight may be used once",
-                    first.display()
-                ),
-            });
+            return Err(Error::data(
+                path,
+                DataErrorKind::RepeatedFlight {
+                    first: first.to_path_buf(),
+                },
+            ));
         }
         seen.push((canonical, path));
     }
     Ok(())
+}
+
+/// The file `path` cannot be read, for the reason `e` gives.
+pub(crate) fn unreadable(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::data(
+        path,
+        DataErrorKind::Unreadable {
+            detail: e.to_string(),
+        },
+    )
 }
 
 /// Reads several flight logs, failing on the first bad one.
@@ -230,8 +231,8 @@ pub(crate) struct Table {
     pub columns: Vec<Vec<f64>>,
     /// Name of the time column as found, for messages.
     pub time_name: String,
-    /// `line N` (CSV, the header is line 1) or `row N` (Parquet, from 1).
-    pub row_label: Box<dyn Fn(usize) -> String>,
+    /// Row `k` as a file names it: a line (CSV, the header is line 1) or a row (Parquet, from 1).
+    pub row_label: Box<dyn Fn(usize) -> Row>,
 }
 
 /// A log signal's own samples: time in seconds and raw values (NaN where not finite).
@@ -250,38 +251,45 @@ pub struct Signals {
     pub names: Vec<String>,
     /// One column per name; NaN where missing.
     pub columns: Vec<Vec<f64>>,
-    /// For tables: how to name row `k` (`line N`, `row N`); `None` for resampled logs.
-    row_label: Option<Box<dyn Fn(usize) -> String>>,
+    /// For tables: how to name row `k` (a line or a row); `None` for resampled logs.
+    row_label: Option<Box<dyn Fn(usize) -> Row>>,
 }
 
 /// The rows of a table are the grid: checks the time column and converts.
 fn table_signals(path: &Path, config: &Config, plan: &Plan, table: Table) -> Result<Signals> {
-    let err = |message: String| Error::Data {
-        path: path.to_path_buf(),
-        message,
-    };
     if table.time.is_empty() {
-        return Err(err("no data rows".into()));
+        return Err(Error::data(
+            path,
+            DataErrorKind::NoRows {
+                after_header: false,
+            },
+        ));
     }
+    let at_time = |k: usize, kind| {
+        Error::data_at(
+            path,
+            (table.row_label)(k),
+            Some(table.time_name.clone()),
+            kind,
+        )
+    };
     for k in 0..table.time.len() {
         let t = table.time[k];
         if !t.is_finite() {
-            return Err(err(format!(
-                "{}, column `{}`: time is missing or not finite",
-                (table.row_label)(k),
-                table.time_name
-            )));
+            return Err(at_time(k, DataErrorKind::TimeNotFinite));
         }
         if k > 0 && t <= table.time[k - 1] {
-            return Err(err(format!(
-                "{}, column `{}`: time {t} does not increase (previous row: {})",
-                (table.row_label)(k),
-                table.time_name,
-                table.time[k - 1]
-            )));
+            return Err(at_time(
+                k,
+                DataErrorKind::TimeNotIncreasing {
+                    time: t,
+                    previous: table.time[k - 1],
+                },
+            ));
         }
     }
-    check_time_step(&table.time, config.data.sample_time).map_err(err)?;
+    check_time_step(&table.time, config.data.sample_time)
+        .map_err(|kind| Error::data(path, kind))?;
     let columns = table
         .columns
         .iter()
@@ -307,22 +315,19 @@ fn log_signals(path: &Path, config: &Config, plan: &Plan, series: Vec<Series>) -
             (a.min(s), b.max(e))
         });
     if !(start.is_finite() && end.is_finite()) {
-        return Err(Error::Data {
-            path: path.to_path_buf(),
-            message: "none of the configured signals has a sample".into(),
-        });
+        return Err(Error::data(path, DataErrorKind::NoSamples));
     }
     let rows = (end - start) / dt;
     check_span(path, plan, &series, rows, dt)?;
     if rows > MAX_GRID_ROWS as f64 {
-        return Err(Error::Data {
-            path: path.to_path_buf(),
-            message: format!(
+        return Err(corrupt_timestamp(
+            path,
+            format!(
                 "the configured signals span {start} s to {end} s: {rows:.0} rows at \
                  data.sample_time = {dt} s is more than {MAX_GRID_ROWS}; a timestamp is probably \
                  corrupt (see the time ranges in `aerofdi inspect`)"
             ),
-        });
+        ));
     }
     // Log times are whole microseconds: so are the grid times (exact, and printed short).
     let time: Vec<f64> = resample::grid(start, end, dt)
@@ -393,9 +398,9 @@ fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -
     if !(gap > CORRUPT_GAP_S && gap > span - gap) {
         if rows > ROWS_PER_SAMPLE * merged.len() as f64 {
             let (first, last) = (merged[0], merged[merged.len() - 1]);
-            return Err(Error::Data {
-                path: path.to_path_buf(),
-                message: format!(
+            return Err(corrupt_timestamp(
+                path,
+                format!(
                     "the configured signals have {} samples from {} s ({} `{}`) to {} s ({} `{}`): \
                      a grid at data.sample_time = {dt} s would have {rows:.0} rows, more than \
                      {ROWS_PER_SAMPLE} per sample; a timestamp is probably corrupt (see the time \
@@ -408,7 +413,7 @@ fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -
                     plan.wanted[last.1].role,
                     plan.wanted[last.1].source_name(),
                 ),
-            });
+            ));
         }
         return Ok(());
     }
@@ -419,9 +424,9 @@ fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -
         merged[at]
     };
     let others = at.max(merged.len() - at);
-    Err(Error::Data {
-        path: path.to_path_buf(),
-        message: format!(
+    Err(corrupt_timestamp(
+        path,
+        format!(
             "{} `{}` (source `{}`): sample {} at {t} s is {gap:.0} s away from the other {others} \
              samples of the configured signals; a timestamp is probably corrupt (a grid over \
              it would have {rows:.0} rows at data.sample_time = {} s)",
@@ -431,7 +436,11 @@ fn check_span(path: &Path, plan: &Plan, series: &[Series], rows: f64, dt: f64) -
             k + 1,
             dt
         ),
-    })
+    ))
+}
+
+fn corrupt_timestamp(path: &Path, detail: String) -> Error {
+    Error::data(path, DataErrorKind::CorruptTimestamp { detail })
 }
 
 /// Applies the sample rule and its phases to the signals. In a table a missing value in a row
@@ -441,7 +450,7 @@ fn flight_of(signals: Signals, config: &Config, plan: &Plan) -> Result<Flight> {
     let (flight, selected_missing) = assemble(&signals, config, plan);
     if let Some(label) = &signals.row_label {
         let mut count = 0usize;
-        let mut listed = Vec::new();
+        let mut cells = Vec::new();
         for k in (0..flight.rows()).filter(|&k| selected_missing[k]) {
             for (w, col) in plan.wanted[..plan.n_x + plan.n_u]
                 .iter()
@@ -449,27 +458,21 @@ fn flight_of(signals: Signals, config: &Config, plan: &Plan) -> Result<Flight> {
             {
                 if !col[k].is_finite() {
                     count += 1;
-                    if listed.len() < LISTED {
-                        listed.push(format!(
-                            "{} column `{}` ({})",
-                            label(k),
-                            w.source_name(),
-                            col[k]
-                        ));
+                    if cells.len() < LISTED {
+                        cells.push(MissingCell {
+                            row: label(k),
+                            column: w.source_name().to_string(),
+                            value: col[k],
+                        });
                     }
                 }
             }
         }
         if count > 0 {
-            let more = if count > listed.len() { ", …" } else { "" };
-            return Err(Error::Data {
-                path: signals.path.clone(),
-                message: format!(
-                    "{count} missing or non-finite value(s) in rows the sample rule uses: \
-                     {}{more}",
-                    listed.join(", ")
-                ),
-            });
+            return Err(Error::data(
+                &signals.path,
+                DataErrorKind::MissingValues { count, cells },
+            ));
         }
     }
     check_used(flight, config)
@@ -526,19 +529,18 @@ fn check_used(flight: Flight, config: &Config) -> Result<Flight> {
         .use_when
         .as_ref()
         .map_or("(all rows)".to_string(), |r| r.to_string());
-    Err(Error::Data {
-        path: flight.path.clone(),
-        message: format!(
-            "no row satisfies the sample rule `{rule}` ({} rows read, {} with a missing sensor \
-             or input)",
-            flight.rows(),
-            flight.missing_rows()
-        ),
-    })
+    Err(Error::data(
+        &flight.path,
+        DataErrorKind::NoUsedRows {
+            rule,
+            rows: flight.rows(),
+            missing: flight.missing_rows(),
+        },
+    ))
 }
 
 /// The median time step must equal `sample_time` within 1 %.
-fn check_time_step(time: &[f64], sample_time: f64) -> std::result::Result<(), String> {
+fn check_time_step(time: &[f64], sample_time: f64) -> std::result::Result<(), DataErrorKind> {
     let mut steps: Vec<f64> = time.windows(2).map(|w| w[1] - w[0]).collect();
     if steps.is_empty() {
         return Ok(());
@@ -546,9 +548,10 @@ fn check_time_step(time: &[f64], sample_time: f64) -> std::result::Result<(), St
     steps.sort_by(f64::total_cmp);
     let median = steps[steps.len() / 2];
     if (median - sample_time).abs() > 0.01 * sample_time {
-        return Err(format!(
-            "the time column steps by {median} s (median) but data.sample_time is {sample_time} s"
-        ));
+        return Err(DataErrorKind::TimeStep {
+            median,
+            sample_time,
+        });
     }
     Ok(())
 }

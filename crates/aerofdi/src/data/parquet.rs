@@ -18,17 +18,17 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
 use crate::data::parquet_pages::check_pages;
-use crate::data::{Plan, Table};
-use crate::error::{Error, Result};
+use crate::data::{Plan, Table, unreadable};
+use crate::error::{DataErrorKind, Error, Result, Row};
 
 /// Records read per batch.
 const BATCH: usize = 8192;
 
 fn pq_error(path: &Path, e: parquet::errors::ParquetError) -> Error {
-    Error::Data {
-        path: path.to_path_buf(),
-        message: format!("not a readable Parquet file (damaged or cut off): {e}"),
-    }
+    unreadable(
+        path,
+        format!("not a readable Parquet file (damaged or cut off): {e}"),
+    )
 }
 
 /// The parquet crate panics on a negative column offset or size in the footer: refuse such a
@@ -43,16 +43,16 @@ pub(crate) fn check_footer(
                 .dictionary_page_offset()
                 .unwrap_or(chunk.data_page_offset());
             if start < 0 || chunk.compressed_size() < 0 {
-                return Err(Error::Data {
-                    path: path.to_path_buf(),
-                    message: format!(
+                return Err(unreadable(
+                    path,
+                    format!(
                         "damaged Parquet footer: row group {} (from 1), column `{}` starts at \
                          byte {start} with {} bytes",
                         g + 1,
                         chunk.column_path().string(),
                         chunk.compressed_size()
                     ),
-                });
+                ));
             }
         }
     }
@@ -66,13 +66,13 @@ fn pq_data_error(
     column: &str,
     e: parquet::errors::ParquetError,
 ) -> Error {
-    Error::Data {
-        path: path.to_path_buf(),
-        message: format!(
+    unreadable(
+        path,
+        format!(
             "damaged Parquet data in row group {} (from 1), column `{column}`: {e}",
             group + 1
         ),
-    }
+    )
 }
 
 /// The time column and the raw columns of `plan`, by column name.
@@ -85,18 +85,14 @@ pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
 /// corrupt files) becomes this file's error instead of ending the program.
 pub(crate) fn guarded<T>(path: &Path, read: impl FnOnce() -> Result<T>) -> Result<T> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(read)).unwrap_or_else(|_| {
-        Err(Error::Data {
-            path: path.to_path_buf(),
-            message: "the Parquet reader failed on this file (corrupt data)".into(),
-        })
+        Err(unreadable(
+            path,
+            "the Parquet reader failed on this file (corrupt data)",
+        ))
     })
 }
 
 fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
-    let err = |message: String| Error::Data {
-        path: path.to_path_buf(),
-        message,
-    };
     let file = File::open(path).map_err(|e| Error::io(path, e))?;
     let pages = file.try_clone().map_err(|e| Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(|e| pq_error(path, e))?;
@@ -106,14 +102,19 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
     let names: Vec<String> = schema.columns().iter().map(|c| c.path().string()).collect();
     let find = |name: &str, role: &str| -> Result<usize> {
         let mut hits = names.iter().enumerate().filter(|(_, h)| *h == name);
-        match (hits.next(), hits.next()) {
-            (Some((k, _)), None) => Ok(k),
-            (Some(_), Some(_)) => Err(err(format!("column `{name}` ({role}) appears twice"))),
-            (None, _) => Err(err(format!(
-                "column `{name}` ({role}) not found; the file has: {}",
-                names.join(", ")
-            ))),
-        }
+        let role = role.to_string();
+        let kind = match (hits.next(), hits.next()) {
+            (Some((k, _)), None) => return Ok(k),
+            (Some(_), Some(_)) => DataErrorKind::DuplicateColumn {
+                role,
+                detail: "appears twice".into(),
+            },
+            (None, _) => DataErrorKind::MissingColumn {
+                role,
+                detail: format!("; the file has: {}", names.join(", ")),
+            },
+        };
+        Err(Error::data_in_column(path, name, kind))
     };
     let time_col = find(&plan.time_column, "time column")?;
     let cols: Vec<usize> = plan
@@ -123,10 +124,13 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
         .collect::<Result<_>>()?;
     for &c in cols.iter().chain([&time_col]) {
         if schema.column(c).max_rep_level() > 0 {
-            return Err(err(format!(
-                "column `{}` is repeated (a list); only flat columns can be read",
-                names[c]
-            )));
+            return Err(Error::data_in_column(
+                path,
+                &names[c],
+                DataErrorKind::UnreadableColumn {
+                    detail: "is repeated (a list); only flat columns can be read".into(),
+                },
+            ));
         }
     }
     let read: Vec<usize> = [time_col].into_iter().chain(cols.iter().copied()).collect();
@@ -149,12 +153,16 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
                     read_all(r, max_def, &mut out, |v| f64::from(u8::from(v)))
                 }
                 _ => {
-                    return Err(err(format!(
-                        "column `{}` has type {}; readable are DOUBLE, FLOAT, INT32, INT64, \
-                         BOOLEAN",
-                        names[c],
-                        schema.column(c).physical_type()
-                    )));
+                    return Err(Error::data_in_column(
+                        path,
+                        &names[c],
+                        DataErrorKind::UnreadableColumn {
+                            detail: format!(
+                                "has type {}; readable are DOUBLE, FLOAT, INT32, INT64, BOOLEAN",
+                                schema.column(c).physical_type()
+                            ),
+                        },
+                    ));
                 }
             }
             .map_err(fail)?;
@@ -169,20 +177,23 @@ fn read_columns(path: &Path, plan: &Plan) -> Result<Table> {
     // Each row group holds the same rows in every column; a damaged file may not.
     for (&c, column) in cols.iter().zip(&columns) {
         if column.len() != time.len() {
-            return Err(err(format!(
-                "damaged Parquet file: column `{}` holds {} values and the time column `{}` {}",
-                names[c],
-                column.len(),
-                names[time_col],
-                time.len()
-            )));
+            return Err(unreadable(
+                path,
+                format!(
+                    "damaged Parquet file: column `{}` holds {} values and the time column `{}` {}",
+                    names[c],
+                    column.len(),
+                    names[time_col],
+                    time.len()
+                ),
+            ));
         }
     }
     Ok(Table {
         time,
         columns,
         time_name: names[time_col].clone(),
-        row_label: Box::new(|k| format!("row {}", k + 1)),
+        row_label: Box::new(|k| Row::Number(k + 1)),
     })
 }
 

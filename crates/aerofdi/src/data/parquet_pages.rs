@@ -15,6 +15,7 @@ use std::path::Path;
 use parquet::basic::Compression;
 use parquet::file::metadata::ParquetMetaData;
 
+use crate::data::unreadable;
 use crate::error::{Error, Result};
 
 /// At most this many bytes out per compressed byte from Snappy: its densest element, a 3-byte
@@ -38,10 +39,7 @@ pub(crate) fn check_pages(
     meta: &ParquetMetaData,
     columns: &[usize],
 ) -> Result<()> {
-    let damaged = |message: String| Error::Data {
-        path: path.to_path_buf(),
-        message: format!("damaged Parquet file: {message}"),
-    };
+    let damaged = |message: String| unreadable(path, format!("damaged Parquet file: {message}"));
     let file_len = file.metadata().map_err(|e| Error::io(path, e))?.len();
     let mut file = file;
     for (g, group) in meta.row_groups().iter().enumerate() {

@@ -19,9 +19,9 @@ use px4_ulog::stream_parser::model::Completeness;
 use px4_ulog::stream_parser::model::FlattenedFieldType as Kind;
 use px4_ulog::stream_parser::model::{ParameterDefaultMessage, ParameterMessage};
 
-use crate::data::Series;
 use crate::data::resample::sort_samples;
-use crate::error::{Error, Result};
+use crate::data::{Series, unreadable};
+use crate::error::{DataErrorKind, Error, Result};
 
 /// The 7 bytes every ULog file starts with (then the version byte and the start time).
 const MAGIC: [u8; 7] = [0x55, 0x4c, 0x6f, 0x67, 0x01, 0x12, 0x35];
@@ -172,10 +172,7 @@ impl ULog {
     /// Reads a whole ULog file. Errors name the file: not a ULog file, a broken header or
     /// definitions section, an unreadable file.
     pub fn read(path: &Path) -> Result<ULog> {
-        let err = |message: String| Error::Data {
-            path: path.to_path_buf(),
-            message,
-        };
+        let err = |message: String| unreadable(path, message);
         // Header (16 bytes) and the flag-bits message that follows it (3 + 40 bytes).
         let mut header = [0u8; 59];
         let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
@@ -346,17 +343,27 @@ impl ULog {
     /// The samples of `source` (`topic[:multi_id].field`), time in seconds, values as logged.
     /// Errors name the source and list what exists instead. A malformed record is an error.
     pub fn series(&self, source: &str) -> Result<Series> {
-        let err = |message: String| Error::Data {
-            path: self.path.clone(),
-            message,
-        };
         if let Completeness::MalformedRecord(what) = &self.completeness {
-            return Err(err(format!(
-                "the data section has a damaged message, the rest of the log is unreadable: {}",
-                short(&parser_message(what))
-            )));
+            return Err(unreadable(
+                &self.path,
+                format!(
+                    "the data section has a damaged message, the rest of the log is unreadable: {}",
+                    short(&parser_message(what))
+                ),
+            ));
         }
-        let (name, multi, field) = parse_source(source).map_err(&err)?;
+        let err = |detail: String| {
+            Error::data_in_column(&self.path, source, DataErrorKind::SourceNotFound { detail })
+        };
+        let (name, multi, field) = parse_source(source).ok_or_else(|| {
+            Error::data_in_column(
+                &self.path,
+                source,
+                DataErrorKind::BadSource {
+                    expected: "`topic.field` or `topic:multi_id.field` (ULog)".into(),
+                },
+            )
+        })?;
         let topic = self.topic(name, multi).ok_or_else(|| {
             let ids: Vec<String> = self
                 .topics
@@ -366,12 +373,11 @@ impl ULog {
                 .collect();
             if ids.is_empty() {
                 err(format!(
-                    "source `{source}`: the log has no data for topic `{name}` (see `aerofdi \
-                     inspect`)"
+                    "the log has no data for topic `{name}` (see `aerofdi inspect`)"
                 ))
             } else {
                 err(format!(
-                    "source `{source}`: topic `{name}` has no multi-id {multi}; it has {}",
+                    "topic `{name}` has no multi-id {multi}; it has {}",
                     ids.join(", ")
                 ))
             }
@@ -379,14 +385,14 @@ impl ULog {
         let k = topic.field(field).ok_or_else(|| {
             let names: Vec<&str> = topic.fields.iter().map(|f| f.name.as_str()).collect();
             err(format!(
-                "source `{source}`: topic `{}` has no field `{field}`; its fields are: {}",
+                "topic `{}` has no field `{field}`; its fields are: {}",
                 topic.label(),
                 names.join(", ")
             ))
         })?;
         if topic.timestamps.len() != topic.len() {
             return Err(err(format!(
-                "source `{source}`: topic `{}` has no uint64 `timestamp` field",
+                "topic `{}` has no uint64 `timestamp` field",
                 topic.label()
             )));
         }
@@ -398,21 +404,16 @@ impl ULog {
 }
 
 /// `topic.field` or `topic:multi.field` → (topic, multi, field).
-fn parse_source(source: &str) -> std::result::Result<(&str, u8, &str), String> {
-    let bad = || {
-        format!(
-            "source `{source}` is not of the form `topic.field` or `topic:multi_id.field` (ULog)"
-        )
-    };
-    let (topic, field) = source.split_once('.').ok_or_else(bad)?;
+fn parse_source(source: &str) -> Option<(&str, u8, &str)> {
+    let (topic, field) = source.split_once('.')?;
     let (name, multi) = match topic.split_once(':') {
-        Some((name, multi)) => (name, multi.parse::<u8>().map_err(|_| bad())?),
+        Some((name, multi)) => (name, multi.parse::<u8>().ok()?),
         None => (topic, 0),
     };
     if name.is_empty() || field.is_empty() {
-        return Err(bad());
+        return None;
     }
-    Ok((name, multi, field))
+    Some((name, multi, field))
 }
 
 fn new_topic(

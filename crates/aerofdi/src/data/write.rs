@@ -5,24 +5,25 @@
 use std::path::Path;
 
 use crate::data::{Format, Signals};
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result};
 
 /// Writes `signals` with the time column `time_name` to `path` (`.csv` or `.parquet`).
 pub fn write_signals(signals: &Signals, time_name: &str, path: &Path) -> Result<()> {
     match Format::of(path)? {
         Format::Csv => write_csv(signals, time_name, path),
         Format::Parquet => write_parquet(signals, time_name, path),
-        Format::ULog | Format::DataFlash => Err(Error::Data {
-            path: path.to_path_buf(),
-            message: "can only write .csv or .parquet".into(),
-        }),
+        Format::ULog | Format::DataFlash => Err(Error::data(path, DataErrorKind::NotWritable)),
     }
 }
 
 fn write_csv(signals: &Signals, time_name: &str, path: &Path) -> Result<()> {
-    let fail = |e: ::csv::Error| Error::Data {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    let fail = |e: ::csv::Error| {
+        Error::data(
+            path,
+            DataErrorKind::NotWritten {
+                detail: e.to_string(),
+            },
+        )
     };
     let mut w = ::csv::Writer::from_path(path).map_err(fail)?;
     let header = std::iter::once(time_name).chain(signals.names.iter().map(String::as_str));
@@ -56,8 +57,5 @@ fn write_parquet(signals: &Signals, time_name: &str, path: &Path) -> Result<()> 
 
 #[cfg(not(feature = "parquet"))]
 fn write_parquet(_signals: &Signals, _time_name: &str, path: &Path) -> Result<()> {
-    Err(Error::Data {
-        path: path.to_path_buf(),
-        message: "this build of aerofdi has no Parquet support (cargo feature `parquet`)".into(),
-    })
+    Err(Error::data(path, DataErrorKind::NoParquetSupport))
 }
