@@ -1,8 +1,9 @@
 //! CSV flight logs: a header row, any column order, extra columns ignored.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use crate::config::Config;
+use crate::data::source::{LogSource, Samples};
 use crate::data::{Flight, Plan, Table, unreadable};
 
 use crate::error::{DataErrorKind, Error, Result, Row};
@@ -17,8 +18,29 @@ pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
     super::read_flight_as(path, config, super::Format::Csv)
 }
 
+/// A CSV file, read when its description or samples are asked for.
+pub(crate) struct CsvFile {
+    path: PathBuf,
+}
+
+impl LogSource for CsvFile {
+    fn open(path: &Path) -> Result<CsvFile> {
+        Ok(CsvFile {
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn describe(&self) -> Result<String> {
+        crate::data::inspect::csv(&self.path)
+    }
+
+    fn samples(&self, plan: &Plan) -> Result<Samples> {
+        read_table(&self.path, plan).map(Samples::Table)
+    }
+}
+
 /// The time column and the raw columns of `plan`, by header name.
-pub(crate) fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
+fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
     let mut reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_path(path)

@@ -23,7 +23,8 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::data::resample::sort_samples;
-use crate::data::{Series, unreadable};
+use crate::data::source::{LogSource, Samples, series_of};
+use crate::data::{Plan, Series, unreadable};
 use crate::error::{DataErrorKind, Error, Result};
 
 const HEAD: [u8; 2] = [0xA3, 0x95];
@@ -367,4 +368,18 @@ fn parse_source(source: &str) -> Option<(&str, Option<u8>, &str)> {
         return None;
     }
     Some((name, instance, field))
+}
+
+impl LogSource for DataFlash {
+    fn open(path: &Path) -> Result<DataFlash> {
+        DataFlash::read(path)
+    }
+
+    fn describe(&self) -> Result<String> {
+        Ok(crate::data::inspect::dataflash(self))
+    }
+
+    fn samples(&self, plan: &Plan) -> Result<Samples> {
+        series_of(plan, |source| self.series(source))
+    }
 }

@@ -6,7 +6,7 @@ use std::path::Path;
 use crate::data::dataflash::DataFlash;
 use crate::data::ulog::ULog;
 use crate::data::{Format, unreadable};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// How many parameters are listed.
 const PARAMS_LISTED: usize = 20;
@@ -15,19 +15,15 @@ const PARAMS_LISTED: usize = 20;
 /// rates, first values), info, parameters and dropouts; for DataFlash its messages and fields;
 /// for CSV and Parquet its columns, rows and first values.
 pub fn inspect(path: &Path) -> Result<String> {
-    match Format::of(path)? {
-        Format::ULog => Ok(ulog(&ULog::read(path)?)),
-        Format::DataFlash => Ok(dataflash(&DataFlash::read(path)?)),
-        Format::Csv => csv(path),
-        Format::Parquet => parquet(path),
-    }
+    Format::of(path)?.open(path)?.describe()
 }
 
 fn num(v: Option<f64>) -> String {
     v.map_or("-".into(), |v| format!("{v}"))
 }
 
-fn ulog(log: &ULog) -> String {
+/// The description of a ULog file.
+pub(crate) fn ulog(log: &ULog) -> String {
     let mut o = String::new();
     let (first, last) = log
         .topics
@@ -122,7 +118,8 @@ fn ulog(log: &ULog) -> String {
     o
 }
 
-fn dataflash(log: &DataFlash) -> String {
+/// The description of a DataFlash log.
+pub(crate) fn dataflash(log: &DataFlash) -> String {
     let mut o = String::new();
     let _ = writeln!(
         o,
@@ -164,7 +161,8 @@ fn dataflash(log: &DataFlash) -> String {
     o
 }
 
-fn csv(path: &Path) -> Result<String> {
+/// The description of a CSV file: its columns, rows and first values.
+pub(crate) fn csv(path: &Path) -> Result<String> {
     let fail = |e: ::csv::Error| unreadable(path, e);
     let mut reader = ::csv::Reader::from_path(path).map_err(fail)?;
     let header: Vec<String> = reader
@@ -200,8 +198,10 @@ fn csv(path: &Path) -> Result<String> {
     Ok(o)
 }
 
+/// The description of a Parquet file: its columns with their types, rows, row groups and first
+/// values.
 #[cfg(feature = "parquet")]
-fn parquet(path: &Path) -> Result<String> {
+pub(crate) fn parquet(path: &Path) -> Result<String> {
     crate::data::parquet::guarded(path, || parquet_unguarded(path))
 }
 
@@ -209,8 +209,10 @@ fn parquet(path: &Path) -> Result<String> {
 fn parquet_unguarded(path: &Path) -> Result<String> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
     let fail = |e: parquet::errors::ParquetError| unreadable(path, format!("Parquet: {e}"));
-    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
-    let pages = file.try_clone().map_err(|e| Error::io(path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| crate::error::Error::io(path, e))?;
+    let pages = file
+        .try_clone()
+        .map_err(|e| crate::error::Error::io(path, e))?;
     let reader = SerializedFileReader::new(file).map_err(fail)?;
     crate::data::parquet::check_footer(path, reader.metadata())?;
     let columns: Vec<usize> = (0..reader
@@ -246,12 +248,4 @@ fn parquet_unguarded(path: &Path) -> Result<String> {
         );
     }
     Ok(o)
-}
-
-#[cfg(not(feature = "parquet"))]
-fn parquet(path: &Path) -> Result<String> {
-    Err(Error::data(
-        path,
-        crate::error::DataErrorKind::NoParquetSupport,
-    ))
 }

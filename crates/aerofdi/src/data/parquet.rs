@@ -6,7 +6,7 @@
 //! Snappy-compressed; other codecs on reading give the parquet crate's error, naming the file.
 
 use std::fs::File;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use parquet::basic::{Compression, Repetition, Type as PhysicalType};
@@ -18,6 +18,7 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
 
 use crate::data::parquet_pages::check_pages;
+use crate::data::source::{LogSource, Samples};
 use crate::data::{Plan, Table, unreadable};
 use crate::error::{DataErrorKind, Error, Result, Row};
 
@@ -285,4 +286,25 @@ pub fn write(
     group.close().map_err(fail)?;
     writer.close().map_err(fail)?;
     Ok(())
+}
+
+/// A Parquet file, read when its description or samples are asked for (through [`guarded`]).
+pub(crate) struct ParquetFile {
+    path: PathBuf,
+}
+
+impl LogSource for ParquetFile {
+    fn open(path: &Path) -> Result<ParquetFile> {
+        Ok(ParquetFile {
+            path: path.to_path_buf(),
+        })
+    }
+
+    fn describe(&self) -> Result<String> {
+        crate::data::inspect::parquet(&self.path)
+    }
+
+    fn samples(&self, plan: &Plan) -> Result<Samples> {
+        read_table(&self.path, plan).map(Samples::Table)
+    }
 }

@@ -20,7 +20,8 @@ use px4_ulog::stream_parser::model::FlattenedFieldType as Kind;
 use px4_ulog::stream_parser::model::{ParameterDefaultMessage, ParameterMessage};
 
 use crate::data::resample::sort_samples;
-use crate::data::{Series, unreadable};
+use crate::data::source::{LogSource, Samples, series_of};
+use crate::data::{Plan, Series, unreadable};
 use crate::error::{DataErrorKind, Error, Result};
 
 /// The 7 bytes every ULog file starts with (then the version byte and the start time).
@@ -557,4 +558,18 @@ fn read_up_to(file: &mut std::fs::File, buf: &mut [u8]) -> std::io::Result<usize
         }
     }
     Ok(got)
+}
+
+impl LogSource for ULog {
+    fn open(path: &Path) -> Result<ULog> {
+        ULog::read(path)
+    }
+
+    fn describe(&self) -> Result<String> {
+        Ok(crate::data::inspect::ulog(self))
+    }
+
+    fn samples(&self, plan: &Plan) -> Result<Samples> {
+        series_of(plan, |source| self.series(source))
+    }
 }

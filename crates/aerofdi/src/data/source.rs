@@ -1,0 +1,42 @@
+//! The reader every flight-file format implements: open a file, describe what it holds, and
+//! deliver the samples of the signals a [`Plan`] wants, as a table on the sample grid or as each
+//! signal's own time series.
+
+use std::path::Path;
+
+use crate::data::{Plan, Series, Table};
+use crate::error::Result;
+
+/// The samples of the signals of a [`Plan`], in its order.
+pub(crate) enum Samples {
+    /// A table whose rows are the sample grid (CSV, Parquet): its time column and the raw
+    /// columns.
+    Table(Table),
+    /// Each signal's own samples (ULog, DataFlash), to be resampled onto one grid.
+    Series(Vec<Series>),
+}
+
+/// A flight file opened by the reader of its format. A new format implements this and gets a
+/// variant in [`Format`](crate::data::Format).
+pub(crate) trait LogSource {
+    /// Opens `path`: a log is parsed whole; a table, read column by column, is only named.
+    fn open(path: &Path) -> Result<Self>
+    where
+        Self: Sized;
+
+    /// What the file holds, for a person writing a configuration (`aerofdi inspect`): its
+    /// signals or columns with their types, counts or rates, and first values.
+    fn describe(&self) -> Result<String>;
+
+    /// The raw samples of the signals `plan` wants (no unit conversion).
+    fn samples(&self, plan: &Plan) -> Result<Samples>;
+}
+
+/// The [`Samples`] of a log whose signals are read one by one by their source (`series`).
+pub(crate) fn series_of(plan: &Plan, series: impl Fn(&str) -> Result<Series>) -> Result<Samples> {
+    plan.wanted
+        .iter()
+        .map(|w| series(w.source_name()))
+        .collect::<Result<Vec<_>>>()
+        .map(Samples::Series)
+}
