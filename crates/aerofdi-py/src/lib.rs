@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use aerofdi::evaluate::{Evaluation, Settings};
+use aerofdi::identify::{Fitting, FlightSummary, Role, Step};
 use aerofdi::owned_monitor::{MonitorEvent, OwnedMonitor};
 use aerofdi::{Config, Error, Flight, Method, Model};
 use aerofdi_core::{Frame, Validity};
@@ -16,37 +17,37 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
-    _native,
+    aerofdi,
     ConfigError,
     PyValueError,
     "A configuration with a wrong, missing or unknown key."
 );
 pyo3::create_exception!(
-    _native,
+    aerofdi,
     DataError,
     PyValueError,
     "A flight that cannot be read: a missing column, a bad value, a time that does not increase."
 );
 pyo3::create_exception!(
-    _native,
+    aerofdi,
     ModelError,
     PyValueError,
     "A model file that is malformed, of another format or version, or inconsistent."
 );
 pyo3::create_exception!(
-    _native,
+    aerofdi,
     IdentifyError,
     PyValueError,
     "Flights that do not allow identification (too few samples, a constant column)."
 );
 pyo3::create_exception!(
-    _native,
+    aerofdi,
     EvaluateError,
     PyValueError,
     "A campaign that cannot be run as asked (unknown sensor, no max_fault, bad setting)."
 );
 pyo3::create_exception!(
-    _native,
+    aerofdi,
     OutputError,
     PyOSError,
     "A file that cannot be read or written, or an output path that is an input."
@@ -381,6 +382,107 @@ fn fit(
     Ok(PyModel::new(model, PathBuf::from("<model in memory>")))
 }
 
+/// A fit in steps (`aerofdi.fleet.fit`): the state between two steps of
+/// `aerofdi::identify::stages`, sent to the processes that summarise the flights (pickled as
+/// its JSON text). Every summary is JSON text.
+#[pyclass(module = "aerofdi._native", name = "Fitting", frozen)]
+struct PyFitting {
+    fitting: Fitting,
+}
+
+#[pymethods]
+impl PyFitting {
+    /// A fit of `config` (a TOML file, or with `config_json` the keys as JSON text) before its
+    /// first step.
+    #[new]
+    #[pyo3(signature = (config, config_json = false))]
+    fn new(config: &str, config_json: bool) -> PyResult<PyFitting> {
+        let config = read_config(config, config_json).map_err(py_err)?;
+        Ok(PyFitting {
+            fitting: Fitting::new(config),
+        })
+    }
+
+    /// The state from `to_json`'s text.
+    #[staticmethod]
+    fn from_json(py: Python<'_>, text: &str) -> PyResult<PyFitting> {
+        let fitting = py.detach(|| Fitting::from_json(text)).map_err(py_err)?;
+        Ok(PyFitting { fitting })
+    }
+
+    fn to_json(&self, py: Python<'_>) -> PyResult<String> {
+        py.detach(|| self.fitting.to_json()).map_err(py_err)
+    }
+
+    fn __reduce__(&self, py: Python<'_>) -> PyResult<(Py<PyAny>, (String,))> {
+        let from_json = py.get_type::<PyFitting>().getattr("from_json")?.unbind();
+        Ok((from_json, (self.to_json(py)?,)))
+    }
+
+    /// The next step's name (`extent`, `moments`, `gram`, `residuals`, `fault-free`,
+    /// `false-alarms`), None when the model is complete.
+    #[getter]
+    fn step(&self) -> Option<&'static str> {
+        self.fitting.step().map(Step::as_str)
+    }
+
+    /// Whether the next step reads the validation flights too.
+    #[getter]
+    fn reads_validation(&self) -> bool {
+        self.fitting.step().is_some_and(Step::reads_validation)
+    }
+
+    /// The columns the configuration reads from a table.
+    #[getter]
+    fn columns(&self) -> Vec<String> {
+        read_columns(self.fitting.config())
+    }
+
+    /// The next step's summary of one flight of `role` (`train` or `validate`), as JSON text.
+    fn map(&self, py: Python<'_>, flight: FlightArg, role: &str) -> PyResult<String> {
+        let role = match role {
+            "train" => Role::Train,
+            "validate" => Role::Validate,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "`{other}` is not a role: use train or validate"
+                )));
+            }
+        };
+        py.detach(|| {
+            let flight = flight.read(self.fitting.config())?;
+            self.fitting.map(&flight, role)?.to_json()
+        })
+        .map_err(py_err)
+    }
+
+    /// The state after the next step, from the summaries of every training flight and (when
+    /// `reads_validation`) every validation flight, each in flight order.
+    fn reduce(
+        &self,
+        py: Python<'_>,
+        train: Vec<String>,
+        validate: Vec<String>,
+    ) -> PyResult<PyFitting> {
+        let fitting = py
+            .detach(|| {
+                let parse = |texts: &[String]| -> aerofdi::Result<Vec<FlightSummary>> {
+                    texts.iter().map(|t| FlightSummary::from_json(t)).collect()
+                };
+                let (train, validate) = (parse(&train)?, parse(&validate)?);
+                self.fitting.clone().reduce(&train, &validate)
+            })
+            .map_err(py_err)?;
+        Ok(PyFitting { fitting })
+    }
+
+    /// The model, once every step is reduced.
+    fn model(&self) -> PyResult<PyModel> {
+        let model = self.fitting.clone().into_model().map_err(py_err)?;
+        Ok(PyModel::new(model, PathBuf::from("<model in memory>")))
+    }
+}
+
 /// The columns `config` reads from a table: the time column, then every signal's source.
 fn read_columns(config: &Config) -> Vec<String> {
     let plan = aerofdi::data::Plan::of(config);
@@ -670,6 +772,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyModel>()?;
     m.add_class::<PyMonitor>()?;
     m.add_class::<PyEvaluation>()?;
+    m.add_class::<PyFitting>()?;
     m.add_function(wrap_pyfunction!(fit, m)?)?;
     m.add_function(wrap_pyfunction!(config_columns, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;

@@ -181,3 +181,121 @@ fn the_same_flights_give_the_same_model_bytes() {
     let second = model().to_json().unwrap();
     assert_eq!(first, second);
 }
+
+/// Runs the steps of `aerofdi::identify::stages` as another process would: the state and every
+/// flight summary through JSON, the flights of a step mapped in reverse order.
+fn fit_by_stages(config: &Config, train: &[Flight], validate: &[Flight]) -> Model {
+    use aerofdi::identify::{Fitting, FlightSummary, Role};
+    let mut state = Fitting::new(config.clone()).to_json().unwrap();
+    loop {
+        let fitting = Fitting::from_json(&state).unwrap();
+        let Some(step) = fitting.step() else {
+            return fitting.into_model().unwrap();
+        };
+        let map = |flights: &[Flight], role| -> Vec<FlightSummary> {
+            let mut out: Vec<String> = flights
+                .iter()
+                .rev()
+                .map(|f| fitting.map(f, role).unwrap().to_json().unwrap())
+                .collect();
+            out.reverse();
+            out.iter()
+                .map(|s| FlightSummary::from_json(s).unwrap())
+                .collect()
+        };
+        let t = map(train, Role::Train);
+        let v = if step.reads_validation() {
+            map(validate, Role::Validate)
+        } else {
+            Vec::new()
+        };
+        state = fitting.reduce(&t, &v).unwrap().to_json().unwrap();
+    }
+}
+
+#[test]
+fn the_stages_mapped_elsewhere_give_the_bytes_of_fit() {
+    let train = [flight(700, 11), flight(400, 12), flight(900, 13)];
+    let validate = [flight(500, 14), flight(300, 15)];
+    let serial = aerofdi::fit(&config(), &train, &validate).unwrap();
+    let staged = fit_by_stages(&config(), &train, &validate);
+    assert_eq!(staged.to_json().unwrap(), serial.to_json().unwrap());
+    let no_validation = aerofdi::fit(&config(), &train, &[]).unwrap();
+    assert_eq!(
+        fit_by_stages(&config(), &train, &[]).to_json().unwrap(),
+        no_validation.to_json().unwrap()
+    );
+    // Pooling reorders the sums, not what they estimate: the model of the same rows as one
+    // flight is the same to rounding.
+    let joined = {
+        let mut all = train[0].clone();
+        for f in &train[1..] {
+            let shift = all.time.last().unwrap() + 0.1;
+            all.time.extend(f.time.iter().map(|t| t + shift));
+            all.x.extend(&f.x);
+            all.u.extend(&f.u);
+            all.used.extend(&f.used);
+            all.missing.extend(&f.missing);
+        }
+        all
+    };
+    let one = aerofdi::fit(&config(), &[joined], &validate).unwrap();
+    for (a, b) in one.sensors.iter().zip(&serial.sensors) {
+        assert!(
+            (a.mean - b.mean).abs() <= 1e-12 * b.std,
+            "{} {}",
+            a.mean,
+            b.mean
+        );
+        assert!(
+            (a.std - b.std).abs() <= 1e-12 * b.std,
+            "{} {}",
+            a.std,
+            b.std
+        );
+    }
+    for (ra, rb) in one.wx.iter().zip(&serial.wx) {
+        for (a, b) in ra.iter().zip(rb) {
+            assert!((a - b).abs() <= 1e-9, "W_x {a} vs {b}");
+        }
+    }
+}
+
+#[test]
+fn a_staged_fit_refuses_summaries_of_other_flights_or_steps() {
+    use aerofdi::identify::{Fitting, Role};
+    let train = [flight(300, 21), flight(300, 22)];
+    let message = |r: aerofdi::Result<Fitting>| r.unwrap_err().to_string();
+    let fitting = Fitting::new(config());
+    assert!(message(fitting.clone().reduce(&[], &[])).contains("no training flight"));
+    let extent: Vec<_> = train
+        .iter()
+        .map(|f| fitting.map(f, Role::Train).unwrap())
+        .collect();
+    // A summary of the first step given to the second.
+    let next = fitting.reduce(&extent, &[]).unwrap();
+    let m = message(next.clone().reduce(&extent, &[]));
+    assert!(m.contains("step extent where step moments"), "{m}");
+    // The same flights in another order.
+    let mut swapped: Vec<_> = train
+        .iter()
+        .map(|f| next.map(f, Role::Train).unwrap())
+        .collect();
+    swapped.reverse();
+    let m = message(next.clone().reduce(&swapped, &[]));
+    assert!(m.contains("same flights in the same order"), "{m}");
+    // Validation summaries at a step that reads training flights only.
+    let m = message(next.clone().reduce(&swapped[..1], &swapped[1..]));
+    assert!(m.contains("reads the training flights only"), "{m}");
+    let m = Fitting::from_json("{\"stage\": 1}")
+        .unwrap_err()
+        .to_string();
+    assert!(m.contains("not a fit state"), "{m}");
+    assert!(
+        Fitting::new(config())
+            .into_model()
+            .unwrap_err()
+            .to_string()
+            .contains("step extent is next")
+    );
+}

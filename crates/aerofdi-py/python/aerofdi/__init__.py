@@ -232,6 +232,13 @@ def _model_from_json(text: str) -> Model:
     return Model(_native.Model.from_json(text, "<pickled model>"))
 
 
+def _config_arg(config: Union[PathLike, Mapping[str, Any]]) -> Tuple[str, bool]:
+    """A configuration as the extension takes it: a TOML path, or a dict's JSON text."""
+    if isinstance(config, Mapping):
+        return json.dumps(config), True
+    return os.fspath(config), False
+
+
 def fit(
     config: Union[PathLike, Mapping[str, Any]],
     train: Union[FlightLike, Iterable[FlightLike]],
@@ -240,10 +247,7 @@ def fit(
     """Identifies the sensor models (``aerofdi fit``): ``config`` a TOML file or a dict of the
     same keys; ``train`` and ``validate`` flights (paths or DataFrames). Paths give the model
     ``aerofdi fit`` gives, byte for byte; a DataFrame is named by ``df.attrs["name"]`` if set."""
-    if isinstance(config, Mapping):
-        text, as_json = json.dumps(config), True
-    else:
-        text, as_json = os.fspath(config), False
+    text, as_json = _config_arg(config)
     wanted = _native.config_columns(text, as_json)
     native = _native.fit(
         text,

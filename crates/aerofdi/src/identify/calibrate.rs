@@ -15,9 +15,16 @@
 //!    calibration flight does not fire the detector constantly, and the final monitor of each
 //!    method is run on every calibration flight; its alarms and declarations are recorded in
 //!    the model.
+//!
+//! Steps 1 and 3 run the monitor over each flight ([`FaultFree::of`], [`false_alarms`]): the
+//! expensive part, done flight by flight (on a cluster's workers by `aerofdi.fleet.fit`). Step 2
+//! ([`set_thresholds`]) needs the series of every flight at once: the thresholds are order
+//! statistics of the pooled series at levels up to 10 % and the crossings are counted on each
+//! flight's sequence, so no summary much smaller than the series gives the same thresholds
+//! exactly (see `FaultFree`).
 
 use aerofdi_core::{Activation, Method, Monitor};
-use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 
 use crate::config::DetectionStatistic;
 use crate::data::Flight;
@@ -25,29 +32,36 @@ use crate::error::{Error, Result};
 use crate::model::{FalseAlarmRecord, Model};
 use crate::online::{ModelBuffers, core_error, replay};
 
-/// Fills `model.calibration` and `model.detection` from the fault-free flights.
-pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Result<()> {
-    let flights: Vec<(&Flight, &str)> = train
-        .iter()
-        .map(|f| (f, "training"))
-        .chain(validate.iter().map(|f| (f, "validation")))
-        .collect();
+/// Role of a training flight in the model's calibration records.
+pub const TRAINING: &str = "training";
+/// Role of a validation flight.
+pub const VALIDATION: &str = "validation";
+
+/// Step 2: the mean fault-free distances and the thresholds of `model` from the [`FaultFree`]
+/// summaries of its calibration flights (training then validation, in the order of
+/// `model.training_files` and `model.validation_files`, whose used rows give the hours).
+pub fn set_thresholds(model: &mut Model, fault_free: &[FaultFree]) -> Result<()> {
     let n = model.n_x();
     let settings = &model.config.detection;
     let directional = settings.statistic == DetectionStatistic::Directional;
     let slow = settings.slow_average_s > 0.0;
-    let gap_s = model.config.data.segment_gap_s;
-
-    // 1. Detector off (thresholds that nothing reaches), placeholder distances.
-    let ones = vec![1.0; n];
-    model.calibration.mean_distance_maha_pr = ones.clone();
-    model.calibration.mean_distance_maha_tr = ones;
-    let never = vec![f64::INFINITY; n];
-    let open = ModelBuffers::new(model).with_thresholds(f64::MAX, &never, &never);
-    let fault_free = flights
-        .par_iter()
-        .map(|(f, _)| fault_free_statistics(&open, f, n, gap_s))
-        .collect::<Result<Vec<_>>>()?;
+    let files: Vec<_> = model
+        .training_files
+        .iter()
+        .chain(&model.validation_files)
+        .collect();
+    if files.len() != fault_free.len() {
+        return Err(Error::Identify(format!(
+            "{} fault-free summaries for {} calibration flights",
+            fault_free.len(),
+            files.len()
+        )));
+    }
+    for (s, file) in fault_free.iter().zip(&files) {
+        s.check(n, directional, slow).map_err(|e| {
+            Error::Identify(format!("{}: fault-free summary: {e}", file.path.display()))
+        })?;
+    }
     let count: usize = fault_free.iter().map(|s| s.count).sum();
     if count == 0 {
         return Err(Error::Identify(
@@ -64,9 +78,9 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
 
     // 2. Thresholds at a common exceedance level of every series, the largest level whose
     //    crossings stay within the alarm budget; then the margin.
-    let hours: f64 = flights
+    let hours: f64 = files
         .iter()
-        .map(|(f, _)| f.used_rows() as f64 * model.sample_time / 3600.0)
+        .map(|f| f.used_rows as f64 * model.sample_time / 3600.0)
         .sum();
     let budget = settings.false_alarms_per_hour * hours;
     let mut series: Vec<Series> = Vec::new();
@@ -108,37 +122,35 @@ pub fn calibrate(model: &mut Model, train: &[Flight], validate: &[Flight]) -> Re
     model.detection.exceedance = level;
     model.detection.direction_thresholds = fast;
     model.detection.slow_direction_thresholds = slow_h;
-
-    // 3. What the final monitor does on each calibration flight.
-    let buffers = ModelBuffers::new(model);
-    buffers.check_with_core().map_err(|e| {
+    ModelBuffers::new(model).check_with_core().map_err(|e| {
         Error::Identify(format!(
             "the calibrated monitor is not usable ({e}): a fault-free statistic is zero or \
              not finite on the calibration flights"
         ))
-    })?;
-    model.detection.calibration_flights = flights
-        .par_iter()
-        .map(|(f, role)| {
-            let mut detections = 0;
-            let mut declarations = Vec::with_capacity(Method::ALL.len());
-            for method in Method::ALL {
-                let (alarms, declared) = count_alarms(&buffers, f, method, gap_s)?;
-                if method == Method::RbeTr {
-                    detections = alarms;
-                }
-                declarations.push(declared);
-            }
-            Ok(FalseAlarmRecord {
-                path: f.path.clone(),
-                role: (*role).to_string(),
-                hours: f.used_rows() as f64 * model.sample_time / 3600.0,
-                detections,
-                declarations,
-            })
-        })
-        .collect::<Result<Vec<_>>>()?;
-    Ok(())
+    })
+}
+
+/// Step 3: what the calibrated monitor of each method does on one calibration flight of
+/// `role` ([`TRAINING`] or [`VALIDATION`]): its alarm episodes (of `rbe-tr`) and declarations.
+pub fn false_alarms(model: &Model, flight: &Flight, role: &str) -> Result<FalseAlarmRecord> {
+    let buffers = ModelBuffers::new(model);
+    let gap_s = model.config.data.segment_gap_s;
+    let mut detections = 0;
+    let mut declarations = Vec::with_capacity(Method::ALL.len());
+    for method in Method::ALL {
+        let (alarms, declared) = count_alarms(&buffers, flight, method, gap_s)?;
+        if method == Method::RbeTr {
+            detections = alarms;
+        }
+        declarations.push(declared);
+    }
+    Ok(FalseAlarmRecord {
+        path: flight.path.clone(),
+        role: role.to_string(),
+        hours: flight.used_rows() as f64 * model.sample_time / 3600.0,
+        detections,
+        declarations,
+    })
 }
 
 /// One fault-free statistic over the calibration flights (one slice per flight).
@@ -214,75 +226,112 @@ fn common_level(series: &[Series<'_>], budget: f64) -> f64 {
     lo
 }
 
-/// Sums and series of one flight with the detector off.
-struct FaultFree {
-    count: usize,
-    sum_maha_pr: Vec<f64>,
-    sum_maha_tr: Vec<f64>,
-    /// `|m_i|` per sensor, over the usable samples.
-    fast: Vec<Vec<f64>>,
-    /// `|M_i|` per sensor.
-    slow: Vec<Vec<f64>>,
-    /// `‖ρ'‖²` over the usable samples.
-    norm: Vec<f64>,
+/// Step 1 on one flight, with the detector off (thresholds that nothing reaches): the sums of
+/// the bias-tracked Mahalanobis distances and the series the thresholds are set on (only those
+/// the configured statistic uses). Its size is that of the series: 8 bytes per usable sample and
+/// series (2n series with a slow average, n without, 1 for the norm statistic); the client of a
+/// fleet fit holds those of every calibration flight at once (see the module's notes).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FaultFree {
+    pub count: usize,
+    pub sum_maha_pr: Vec<f64>,
+    pub sum_maha_tr: Vec<f64>,
+    /// `|m_i|` per sensor, over the usable samples (directional statistic).
+    pub fast: Vec<Vec<f64>>,
+    /// `|M_i|` per sensor (directional statistic with a slow average).
+    pub slow: Vec<Vec<f64>>,
+    /// `‖ρ'‖²` over the usable samples (norm statistic).
+    pub norm: Vec<f64>,
 }
 
-fn fault_free_statistics(
-    buffers: &ModelBuffers,
-    flight: &Flight,
-    n: usize,
-    gap_s: f64,
-) -> Result<FaultFree> {
-    let mut storage = buffers.monitor_storage();
-    let mut monitor = buffers.monitor(Method::RbeTr, Activation::External, &mut storage)?;
-    let mut out = FaultFree {
-        count: 0,
-        sum_maha_pr: vec![0.0; n],
-        sum_maha_tr: vec![0.0; n],
-        fast: vec![Vec::with_capacity(flight.used_rows()); n],
-        slow: vec![Vec::with_capacity(flight.used_rows()); n],
-        norm: Vec::with_capacity(flight.used_rows()),
-    };
-    let mut errors = vec![0.0; n];
-    let mut failure = None;
-    replay(&mut monitor, flight, gap_s, |_, d, monitor| {
-        if d.skipped {
-            return;
-        }
-        let (core, frame) = (monitor.model(), monitor.frame());
-        for (i, (m, slow)) in monitor
-            .averages()
-            .iter()
-            .zip(monitor.slow_averages())
-            .enumerate()
-        {
-            out.fast[i].push(m.abs());
-            out.slow[i].push(slow.abs());
-        }
-        out.norm.push(frame.statistic());
-        let pr = core.isolate(Method::MahaPr, frame, &mut errors);
-        let pr_errors = errors.clone();
-        let tr = core.isolate(Method::MahaTr, frame, &mut errors);
-        match (pr, tr) {
-            (Ok(Some(_)), Ok(Some(_))) => {
-                out.count += 1;
-                out.sum_maha_pr
-                    .iter_mut()
-                    .zip(&pr_errors)
-                    .for_each(|(s, e)| *s += e);
-                out.sum_maha_tr
-                    .iter_mut()
-                    .zip(&errors)
-                    .for_each(|(s, e)| *s += e);
+impl FaultFree {
+    /// Runs the monitor of `model` (its thresholds ignored) over `flight`.
+    pub fn of(model: &Model, flight: &Flight) -> Result<FaultFree> {
+        let n = model.n_x();
+        let settings = &model.config.detection;
+        let directional = settings.statistic == DetectionStatistic::Directional;
+        let slow = directional && settings.slow_average_s > 0.0;
+        let never = vec![f64::INFINITY; n];
+        let open = ModelBuffers::new(model).with_thresholds(f64::MAX, &never, &never);
+        let mut storage = open.monitor_storage();
+        let mut monitor = open.monitor(Method::RbeTr, Activation::External, &mut storage)?;
+        let used = flight.used_rows();
+        let series = |on: bool| {
+            if on {
+                vec![Vec::with_capacity(used); n]
+            } else {
+                Vec::new()
             }
-            (Err(e), _) | (_, Err(e)) => failure = Some(e),
-            _ => {}
+        };
+        let mut out = FaultFree {
+            count: 0,
+            sum_maha_pr: vec![0.0; n],
+            sum_maha_tr: vec![0.0; n],
+            fast: series(directional),
+            slow: series(slow),
+            norm: Vec::with_capacity(if directional { 0 } else { used }),
+        };
+        let mut errors = vec![0.0; n];
+        let mut failure = None;
+        replay(
+            &mut monitor,
+            flight,
+            model.config.data.segment_gap_s,
+            |_, d, monitor| {
+                if d.skipped {
+                    return;
+                }
+                let (core, frame) = (monitor.model(), monitor.frame());
+                if directional {
+                    for (i, m) in monitor.averages().iter().enumerate() {
+                        out.fast[i].push(m.abs());
+                    }
+                }
+                if slow {
+                    for (i, m) in monitor.slow_averages().iter().enumerate() {
+                        out.slow[i].push(m.abs());
+                    }
+                }
+                if !directional {
+                    out.norm.push(frame.statistic());
+                }
+                let pr = core.isolate(Method::MahaPr, frame, &mut errors);
+                let pr_errors = errors.clone();
+                let tr = core.isolate(Method::MahaTr, frame, &mut errors);
+                match (pr, tr) {
+                    (Ok(Some(_)), Ok(Some(_))) => {
+                        out.count += 1;
+                        out.sum_maha_pr
+                            .iter_mut()
+                            .zip(&pr_errors)
+                            .for_each(|(s, e)| *s += e);
+                        out.sum_maha_tr
+                            .iter_mut()
+                            .zip(&errors)
+                            .for_each(|(s, e)| *s += e);
+                    }
+                    (Err(e), _) | (_, Err(e)) => failure = Some(e),
+                    _ => {}
+                }
+            },
+        )?;
+        if let Some(e) = failure {
+            return Err(core_error(e));
         }
-    })?;
-    if let Some(e) = failure {
-        return Err(core_error(e));
+        Ok(out)
     }
-    Ok(out)
+
+    /// Shapes a summary read from elsewhere must have for `n` sensors.
+    fn check(&self, n: usize, directional: bool, slow: bool) -> std::result::Result<(), String> {
+        let want = |on: bool| if on { n } else { 0 };
+        if self.sum_maha_pr.len() != n || self.sum_maha_tr.len() != n {
+            return Err(format!("distance sums of other than {n} sensors"));
+        }
+        if self.fast.len() != want(directional) || self.slow.len() != want(directional && slow) {
+            return Err("directional series of another configuration".into());
+        }
+        Ok(())
+    }
 }
 
 /// Alarm episodes (rising edges of the detector's alarm) and declarations of one monitor run.
