@@ -2,6 +2,8 @@
 //! bytes: column lookup and numbers, errors, never a panic.
 #![no_main]
 
+use std::path::Path;
+
 use aerofdi::data::Header;
 use libfuzzer_sys::fuzz_target;
 
@@ -13,14 +15,15 @@ fuzz_target!(|bytes: &[u8]| {
     let Ok(header) = reader.headers().map(Header::new) else {
         return;
     };
-    let columns: Vec<Result<usize, String>> = ["time_s", "a", "b", "c"]
+    let path = Path::new("fuzz.csv");
+    let columns: Vec<aerofdi::Result<usize>> = ["time_s", "a", "b", "c"]
         .iter()
-        .map(|name| header.find(name, "fuzz"))
+        .map(|name| header.find(path, name, "fuzz"))
         .collect();
     let mut record = csv::StringRecord::new();
     while let Ok(true) = reader.read_record(&mut record) {
         for col in columns.iter().flatten() {
-            let _ = header.number(&record, *col);
+            let _ = header.number(path, &record, *col);
         }
     }
 });
