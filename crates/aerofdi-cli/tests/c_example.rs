@@ -107,7 +107,7 @@ fn the_c_example_declares_what_the_cli_declares() {
     );
 
     let header = std::fs::read_to_string(d.join("monitor.model/aerofdi_model.h")).unwrap();
-    let model = aerofdi::Model::read(&d.join("m.json")).unwrap();
+    let model = aerofdi::ModelFile::read(&d.join("m.json")).unwrap();
     let hash = aerofdi::report::model_hash(&model);
     assert!(
         header.contains(&format!("#define AEROFDI_MODEL_HASH \"{hash}\"")),

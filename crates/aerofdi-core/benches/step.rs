@@ -13,7 +13,7 @@ use std::hint::black_box;
 
 use aerofdi_core::{
     BeliefBank, Calibration, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, DetectorConfig, Frame,
-    Method, Model, Monitor, MonitorConfig, Statistic,
+    Method, Monitor, MonitorConfig, PreparedModel, Statistic,
 };
 use common::{Rng, TestModel, random_model};
 use criterion::measurement::{Measurement, ValueFormatter};
@@ -105,7 +105,7 @@ fn samples(t: &TestModel) -> Vec<(Vec<f64>, Vec<f64>)> {
 }
 
 fn calibrate(
-    model: &Model<'_>,
+    model: &PreparedModel<'_>,
     frame: &mut Frame<'_>,
     data: &[(Vec<f64>, Vec<f64>)],
     method: Method,
@@ -127,9 +127,9 @@ fn bench(c: &mut Criterion<ThreadCpuTime>) {
     for (n, m) in [(12, 8), (14, 6)] {
         let t = random_model(n, m, 2021);
         let data = samples(&t);
-        let mut model_buf = vec![0.0; Model::storage_len(n, m)];
+        let mut model_buf = vec![0.0; PreparedModel::storage_len(n, m)];
         let mut frame_buf = vec![0.0; Frame::len(n, m)];
-        let model = Model::new(&t.view(), &mut model_buf).unwrap();
+        let model = PreparedModel::new(&t.view(), &mut model_buf).unwrap();
         let mut frame = Frame::new(n, m, &mut frame_buf).unwrap();
         let pr = calibrate(&model, &mut frame, &data, Method::MahaPr);
         let tr = calibrate(&model, &mut frame, &data, Method::MahaTr);

@@ -3,13 +3,13 @@
 //!
 //! The steps of the method, one module each:
 //!
-//! 1. [`ModelView`] → [`Model`]: validate the identified model and precompute, into
+//! 1. [`ModelView`] → [`PreparedModel`]: validate the identified model and precompute, into
 //!    caller-owned storage, everything the per-sample steps need (O(n³), once).
-//! 2. [`Model::load`] → [`Frame`]: z-scoring (eq 44), primary residual `r = W x − W_u u`
+//! 2. [`PreparedModel::load`] → [`Frame`]: z-scoring (eq 44), primary residual `r = W x − W_u u`
 //!    (eq 6), transformed residual `ρ = W_t r` (eq 25).
-//! 3. [`Model::isolate`]: Maha-Pr, Maha-Tr, RBE-Pr, RBE-Tr ([`Method`]), each O(n²) per sample,
+//! 3. [`PreparedModel::isolate`]: Maha-Pr, Maha-Tr, RBE-Pr, RBE-Tr ([`Method`]), each O(n²) per sample,
 //!    giving per-sensor errors, `i_F` and `Â` ([`Isolation`], de-normalised by eq 45);
-//!    [`Model::isolation`] without the errors, [`Model::isolate_all`] all four at once.
+//!    [`PreparedModel::isolation`] without the errors, [`PreparedModel::isolate_all`] all four at once.
 //! 4. [`BeliefBank`]: the Bayesian filters of §5 (eq 40–43) in log-odds.
 //! 5. [`Detector`]: M-of-N persistence of a statistic over a threshold.
 //! 6. [`Monitor`]: all of the above per raw sample, with bias tracking, sequential directional
@@ -73,7 +73,8 @@ pub use error::Error;
 pub use isolate::Isolation;
 pub use method::Method;
 pub use model::{
-    Model, ModelView, SYMMETRY_TOLERANCE, Storage, UNIT_DIAGONAL_TOLERANCE, WHITENING_TOLERANCE,
+    ModelView, PreparedModel, SYMMETRY_TOLERANCE, Storage, UNIT_DIAGONAL_TOLERANCE,
+    WHITENING_TOLERANCE,
 };
 pub use monitor::{
     Activation, Calibration, Declarations, Declared, Diagnosis, Events, MAX_DECLARED, Monitor,

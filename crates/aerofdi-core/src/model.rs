@@ -1,5 +1,5 @@
 //! The model: a borrowed [`ModelView`] of the identified matrices, validated and prepared into
-//! caller-owned storage as a [`Model`] holding everything the isolators precompute.
+//! caller-owned storage as a [`PreparedModel`] holding everything the isolators precompute.
 
 use crate::Error;
 use crate::error::{check_finite, check_len};
@@ -15,7 +15,7 @@ pub const UNIT_DIAGONAL_TOLERANCE: f64 = 1e-12;
 pub const SYMMETRY_TOLERANCE: f64 = 1e-9;
 
 /// The identified model in normalised units, borrowed from the caller. All matrices are
-/// row-major. Nothing is checked until [`ModelView::validate`] or [`Model::new`].
+/// row-major. Nothing is checked until [`ModelView::validate`] or [`PreparedModel::new`].
 #[derive(Debug, Clone, Copy)]
 pub struct ModelView<'a> {
     /// Number of sensors `n = n_x` (at least 2).
@@ -42,7 +42,7 @@ pub struct ModelView<'a> {
 
 impl ModelView<'_> {
     /// Checks sizes, finiteness, `σ > 0`, the unit diagonal of `W` and the symmetry of `S_r`.
-    /// Positive definiteness and eq 30 are checked by [`Model::new`], which factors `S_r`.
+    /// Positive definiteness and eq 30 are checked by [`PreparedModel::new`], which factors `S_r`.
     pub fn validate(&self) -> Result<(), Error> {
         let (n, m) = (self.n, self.m);
         if n < 2 {
@@ -97,7 +97,7 @@ impl ModelView<'_> {
 /// normalised directions `w̄_j` and `w̄_ρj` (columns of `W` and of `W_ρ = W_t W`, eq 26) with their
 /// norms, `S_r⁻¹ w̄_j` and `w̄_jᵀ S_r⁻¹ w̄_j`. Cheap to copy: it only holds shared borrows.
 #[derive(Debug, Clone, Copy)]
-pub struct Model<'s> {
+pub struct PreparedModel<'s> {
     pub(crate) n: usize,
     pub(crate) m: usize,
     pub(crate) mean_x: &'s [f64],
@@ -131,7 +131,7 @@ fn take<'s>(rest: &mut &'s mut [f64], len: usize) -> &'s mut [f64] {
     head
 }
 
-impl<'s> Model<'s> {
+impl<'s> PreparedModel<'s> {
     /// Number of `f64` a prepared model of `n` sensors and `m` inputs needs:
     /// `6n² + nm + 6n + 2m` (saturating, so absurd sizes fail the length check instead).
     pub const fn storage_len(n: usize, m: usize) -> usize {
@@ -143,7 +143,7 @@ impl<'s> Model<'s> {
     }
 
     /// Validates `view` and prepares the model into `storage`, whose length must be
-    /// [`Model::storage_len`]`(n, m)`. O(n³) once; nothing of `view` is borrowed afterwards.
+    /// [`PreparedModel::storage_len`]`(n, m)`. O(n³) once; nothing of `view` is borrowed afterwards.
     pub fn new(view: &ModelView<'_>, storage: &'s mut [f64]) -> Result<Self, Error> {
         view.validate()?;
         let (n, m) = (view.n, view.m);
@@ -240,7 +240,7 @@ impl<'s> Model<'s> {
             wrho_norm[j] = norm;
         }
 
-        Ok(Model {
+        Ok(PreparedModel {
             n,
             m,
             mean_x,
@@ -290,7 +290,7 @@ impl<const LEN: usize> Storage<LEN> {
         Storage { data: [0.0; LEN] }
     }
 
-    /// The storage as a slice, to hand to [`Model::new`] or [`Monitor::new`](crate::Monitor::new).
+    /// The storage as a slice, to hand to [`PreparedModel::new`] or [`Monitor::new`](crate::Monitor::new).
     pub fn as_mut_slice(&mut self) -> &mut [f64] {
         &mut self.data
     }

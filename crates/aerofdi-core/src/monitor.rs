@@ -51,7 +51,7 @@ use crate::belief::{BeliefBank, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD};
 use crate::detect::{Detector, DetectorConfig};
 use crate::error::{check_finite, check_len};
 use crate::linalg::dot;
-use crate::{Error, Frame, Isolation, Method, Model, ModelView, Validity};
+use crate::{Error, Frame, Isolation, Method, ModelView, PreparedModel, Validity};
 
 /// Largest number of sensors declared faulty at the same time.
 pub const MAX_DECLARED: usize = 4;
@@ -283,7 +283,7 @@ struct State<'s> {
 /// The online monitor.
 #[derive(Debug)]
 pub struct Monitor<'s> {
-    model: Model<'s>,
+    model: PreparedModel<'s>,
     frame: Frame<'s>,
     bank: BeliefBank<'s>,
     state: State<'s>,
@@ -336,7 +336,7 @@ impl<'s> Monitor<'s> {
     /// Number of `f64` a monitor needs: the model, a frame, the bank (n), the errors of the four
     /// methods (4n), the four calibration vectors (4n) and the per-sensor state (5n), saturating.
     pub const fn storage_len(n: usize, m: usize) -> usize {
-        Model::storage_len(n, m)
+        PreparedModel::storage_len(n, m)
             .saturating_add(Frame::len(n, m))
             .saturating_add(n.saturating_mul(14))
     }
@@ -380,7 +380,7 @@ impl<'s> Monitor<'s> {
         config.validate()?;
         let detector = Detector::new(config.detector)?;
         let alpha = config.method.bank_alpha(config.alpha);
-        let (model_buf, rest) = storage.split_at_mut(Model::storage_len(n, m));
+        let (model_buf, rest) = storage.split_at_mut(PreparedModel::storage_len(n, m));
         let (frame_buf, rest) = rest.split_at_mut(Frame::len(n, m));
         let (bank_buf, rest) = rest.split_at_mut(n);
         let (errors, rest) = rest.split_at_mut(Method::COUNT * n);
@@ -395,7 +395,7 @@ impl<'s> Monitor<'s> {
         thresholds[..n].copy_from_slice(calibration.direction_thresholds);
         thresholds[n..].copy_from_slice(calibration.slow_direction_thresholds);
         let mut monitor = Monitor {
-            model: Model::new(view, model_buf)?,
+            model: PreparedModel::new(view, model_buf)?,
             frame: Frame::new(n, m, frame_buf)?,
             bank: BeliefBank::new(bank_buf, alpha, config.belief_threshold)?,
             state: State {
@@ -912,8 +912,8 @@ impl<'s> Monitor<'s> {
         &self.frame
     }
 
-    /// The prepared model (for [`Model::isolate`] and friends on other frames).
-    pub fn model(&self) -> &Model<'s> {
+    /// The prepared model (for [`PreparedModel::isolate`] and friends on other frames).
+    pub fn model(&self) -> &PreparedModel<'s> {
         &self.model
     }
 

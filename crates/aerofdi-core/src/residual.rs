@@ -3,7 +3,7 @@
 
 use crate::error::check_len;
 use crate::linalg::{dot, lower_mat_vec, mat_vec, mat_vec_sub};
-use crate::{Error, Model};
+use crate::{Error, PreparedModel};
 
 /// Largest `|z|` of a z-scored value (eq 44): a finite reading farther than this many standard
 /// deviations from its mean is taken as this far. Such a reading is a fault by any measure, and
@@ -22,7 +22,7 @@ pub enum Validity {
 }
 
 /// Per-sample workspace: `r`, `ρ` and their norms, in a caller-owned buffer of
-/// [`Frame::len`]`(n, m)` values. Filled by [`Model::load`] or [`Model::load_residual`].
+/// [`Frame::len`]`(n, m)` values. Filled by [`PreparedModel::load`] or [`PreparedModel::load_residual`].
 #[derive(Debug)]
 pub struct Frame<'w> {
     pub(crate) n: usize,
@@ -92,7 +92,7 @@ impl<'w> Frame<'w> {
     }
 }
 
-impl Model<'_> {
+impl PreparedModel<'_> {
     pub(crate) fn check_frame(&self, frame: &Frame<'_>) -> Result<(), Error> {
         if frame.n == self.n && frame.m == self.m {
             Ok(())
@@ -105,8 +105,8 @@ impl Model<'_> {
         }
     }
 
-    /// The first half of [`Model::load`]: z-scoring and `r` only, so that the monitor can
-    /// correct `r` (bias, reconstruction) before [`Model::finish`] computes `ρ` and the norms.
+    /// The first half of [`PreparedModel::load`]: z-scoring and `r` only, so that the monitor can
+    /// correct `r` (bias, reconstruction) before [`PreparedModel::finish`] computes `ρ` and the norms.
     /// The frame stays [`Validity::NonFinite`] until then.
     pub(crate) fn load_primary(
         &self,

@@ -3,7 +3,7 @@
 
 mod common;
 
-use aerofdi_core::{Frame, Isolation, Method, Model, ModelView, Validity};
+use aerofdi_core::{Frame, Isolation, Method, ModelView, PreparedModel, Validity};
 use common::{TestModel, direct_maha_pr, random_model};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
@@ -16,13 +16,13 @@ struct Prepared {
 impl Prepared {
     fn new(t: &TestModel) -> Self {
         Prepared {
-            model_buf: vec![0.0; Model::storage_len(t.n, t.m)],
+            model_buf: vec![0.0; PreparedModel::storage_len(t.n, t.m)],
             frame_buf: vec![0.0; Frame::len(t.n, t.m)],
         }
     }
 
-    fn parts(&mut self, view: &ModelView<'_>) -> (Model<'_>, Frame<'_>) {
-        let model = Model::new(view, &mut self.model_buf).expect("valid model");
+    fn parts(&mut self, view: &ModelView<'_>) -> (PreparedModel<'_>, Frame<'_>) {
+        let model = PreparedModel::new(view, &mut self.model_buf).expect("valid model");
         let frame = Frame::new(view.n, view.m, &mut self.frame_buf).expect("frame");
         (model, frame)
     }
@@ -30,7 +30,7 @@ impl Prepared {
 
 /// Every method through `isolate`, checked against `isolation` and `isolate_all`.
 fn isolate_all(
-    model: &Model<'_>,
+    model: &PreparedModel<'_>,
     frame: &Frame<'_>,
     n: usize,
 ) -> [(Option<Isolation>, Vec<f64>); 4] {
@@ -258,9 +258,9 @@ fn ties_go_to_the_lowest_index() {
         s_r: &s,
         w_t: &wt,
     };
-    let mut mb = vec![0.0; Model::storage_len(2, 0)];
+    let mut mb = vec![0.0; PreparedModel::storage_len(2, 0)];
     let mut fb = vec![0.0; Frame::len(2, 0)];
-    let model = Model::new(&view, &mut mb).unwrap();
+    let model = PreparedModel::new(&view, &mut mb).unwrap();
     let mut frame = Frame::new(2, 0, &mut fb).unwrap();
     for r in [[1.0, 1.0], [-2.0, -2.0]] {
         model.load_residual(&mut frame, &r).unwrap();

@@ -2,12 +2,12 @@
 
 mod common;
 
-use aerofdi_core::{Error, Frame, Method, Model, Monitor, Storage};
+use aerofdi_core::{Error, Frame, Method, Monitor, PreparedModel, Storage};
 use common::{TestModel, random_model};
 
 fn prepare(t: &TestModel) -> Result<(), Error> {
-    let mut buf = vec![0.0; Model::storage_len(t.n, t.m)];
-    Model::new(&t.view(), &mut buf).map(|_| ())
+    let mut buf = vec![0.0; PreparedModel::storage_len(t.n, t.m)];
+    PreparedModel::new(&t.view(), &mut buf).map(|_| ())
 }
 
 #[test]
@@ -87,9 +87,9 @@ fn each_defect_has_its_error() {
     );
     check(&|t| t.w[1] = 1e200, Error::ZeroDirection { index: 1 });
     // Storage of the wrong size.
-    let mut small = vec![0.0; Model::storage_len(4, 2) - 1];
+    let mut small = vec![0.0; PreparedModel::storage_len(4, 2) - 1];
     assert!(matches!(
-        Model::new(&base.view(), &mut small),
+        PreparedModel::new(&base.view(), &mut small),
         Err(Error::Length {
             what: "storage",
             ..
@@ -127,20 +127,20 @@ fn errors_display() {
 
 #[test]
 fn storage_sizes() {
-    assert_eq!(Model::storage_len(14, 6), 6 * 196 + 84 + 84 + 12);
+    assert_eq!(PreparedModel::storage_len(14, 6), 6 * 196 + 84 + 84 + 12);
     assert_eq!(Frame::len(14, 6), 62);
     assert_eq!(
         Monitor::storage_len(14, 6),
-        Model::storage_len(14, 6) + 62 + 14 * 14
+        PreparedModel::storage_len(14, 6) + 62 + 14 * 14
     );
     // Absurd sizes saturate instead of overflowing.
-    assert_eq!(Model::storage_len(usize::MAX, 3), usize::MAX);
+    assert_eq!(PreparedModel::storage_len(usize::MAX, 3), usize::MAX);
     assert_eq!(Monitor::storage_len(usize::MAX / 2, usize::MAX), usize::MAX);
     // The const-generic storage fits exactly.
-    const LEN: usize = Model::storage_len(3, 1);
+    const LEN: usize = PreparedModel::storage_len(3, 1);
     let mut s = Storage::<LEN>::new();
     let t = random_model(3, 1, 8);
-    let model = Model::new(&t.view(), s.as_mut_slice()).unwrap();
+    let model = PreparedModel::new(&t.view(), s.as_mut_slice()).unwrap();
     assert_eq!((model.n(), model.m()), (3, 1));
     assert_eq!(model.std_x(), &t.std_x[..]);
 }

@@ -4,7 +4,8 @@
 mod common;
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Frame, Method, Model, Monitor, MonitorConfig, Storage,
+    Activation, Calibration, DetectorConfig, Frame, Method, Monitor, MonitorConfig, PreparedModel,
+    Storage,
 };
 use common::{Rng, TestModel, random_model};
 
@@ -19,11 +20,11 @@ fn healthy(t: &TestModel, rng: &mut Rng) -> (Vec<f64>, Vec<f64>) {
 }
 
 /// Mean fault-free `min(e⁺, e⁻)` per sensor, computed as the std crate would: by calling
-/// `Model::load` and `Model::isolate` on training samples.
+/// `PreparedModel::load` and `PreparedModel::isolate` on training samples.
 fn calibrate(t: &TestModel, method: Method) -> Vec<f64> {
-    let mut mb = vec![0.0; Model::storage_len(t.n, t.m)];
+    let mut mb = vec![0.0; PreparedModel::storage_len(t.n, t.m)];
     let mut fb = vec![0.0; Frame::len(t.n, t.m)];
-    let model = Model::new(&t.view(), &mut mb).unwrap();
+    let model = PreparedModel::new(&t.view(), &mut mb).unwrap();
     let mut frame = Frame::new(t.n, t.m, &mut fb).unwrap();
     let mut rng = Rng::new(99);
     let mut sum = vec![0.0; t.n];

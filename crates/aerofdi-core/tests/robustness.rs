@@ -4,8 +4,8 @@
 mod common;
 
 use aerofdi_core::{
-    BELIEF_FLOOR, Calibration, DetectorConfig, Frame, Method, Model, ModelView, Monitor,
-    MonitorConfig,
+    BELIEF_FLOOR, Calibration, DetectorConfig, Frame, Method, ModelView, Monitor, MonitorConfig,
+    PreparedModel,
 };
 use common::random_model;
 use proptest::prelude::*;
@@ -27,7 +27,7 @@ fn wild() -> impl Strategy<Value = f64> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(128))]
 
-    /// Any values and sizes in a model view: `Model::new` returns, it never panics.
+    /// Any values and sizes in a model view: `PreparedModel::new` returns, it never panics.
     #[test]
     fn garbage_models_do_not_panic(
         n in 0usize..5,
@@ -63,8 +63,8 @@ proptest! {
             s_r: &parts[6],
             w_t: &parts[7],
         };
-        let mut buf = vec![0.0; Model::storage_len(n, m).min(10_000)];
-        let _ = Model::new(&view, &mut buf);
+        let mut buf = vec![0.0; PreparedModel::storage_len(n, m).min(10_000)];
+        let _ = PreparedModel::new(&view, &mut buf);
         let mut frame = vec![0.0; Frame::len(n, m)];
         let _ = Frame::new(n, m, &mut frame);
     }

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use aerofdi::evaluate::{Evaluation, Settings};
 use aerofdi::identify::{Fitting, FlightSummary, Role, Step};
 use aerofdi::owned_monitor::{MonitorEvent, OwnedMonitor};
-use aerofdi::{Config, Error, Flight, Method, Model};
+use aerofdi::{Config, Error, Flight, Method, ModelFile};
 use aerofdi_core::{Frame, Validity};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -137,13 +137,13 @@ type Residuals<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 /// A fitted model (`aerofdi.Model` wraps it).
 #[pyclass(module = "aerofdi._native", name = "Model", frozen)]
 struct PyModel {
-    model: Arc<Model>,
+    model: Arc<ModelFile>,
     /// Where it was read from, for messages (`<model in memory>` when fitted here).
     path: PathBuf,
 }
 
 impl PyModel {
-    fn new(model: Model, path: PathBuf) -> PyModel {
+    fn new(model: ModelFile, path: PathBuf) -> PyModel {
         PyModel {
             model: Arc::new(model),
             path,
@@ -156,14 +156,14 @@ impl PyModel {
     /// Reads a model file.
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<PyModel> {
-        let model = py.detach(|| Model::read(&path)).map_err(py_err)?;
+        let model = py.detach(|| ModelFile::read(&path)).map_err(py_err)?;
         Ok(PyModel::new(model, path))
     }
 
     /// A model from the text of a model file; `name` stands for its path in messages.
     #[staticmethod]
     fn from_json(text: &str, name: PathBuf) -> PyResult<PyModel> {
-        let model = Model::from_json(text, &name).map_err(py_err)?;
+        let model = ModelFile::from_json(text, &name).map_err(py_err)?;
         Ok(PyModel::new(model, name))
     }
 
@@ -241,7 +241,7 @@ impl PyModel {
                 self.each_frame(&flight, |k, frame, core| {
                     let isolation = core
                         .isolation(method, frame)
-                        .map_err(aerofdi::online::core_error)?;
+                        .map_err(aerofdi::bridge::core_error)?;
                     time.push(flight.time[k]);
                     sensor.push(isolation.map_or(-1, |i| i.sensor as i64));
                     amplitude.push(isolation.map_or(f64::NAN, |i| i.amplitude));
@@ -277,20 +277,20 @@ impl PyModel {
     fn each_frame(
         &self,
         flight: &Flight,
-        mut each: impl FnMut(usize, &Frame<'_>, &aerofdi_core::Model<'_>) -> aerofdi::Result<()>,
+        mut each: impl FnMut(usize, &Frame<'_>, &aerofdi_core::PreparedModel<'_>) -> aerofdi::Result<()>,
     ) -> aerofdi::Result<()> {
         let (n, m) = (self.model.n_x(), self.model.n_u());
-        let buffers = aerofdi::online::ModelBuffers::new(&self.model);
+        let buffers = aerofdi::bridge::ModelBuffers::new(&self.model);
         let mut storage = buffers.model_storage();
         let core = buffers.prepare(&mut storage)?;
         let mut frame_buf = vec![0.0; Frame::len(n, m)];
-        let mut frame = Frame::new(n, m, &mut frame_buf).map_err(aerofdi::online::core_error)?;
+        let mut frame = Frame::new(n, m, &mut frame_buf).map_err(aerofdi::bridge::core_error)?;
         for k in flight.used_indices() {
             // Used rows have finite values (the readers check): a non-finite residual would be
             // an inconsistent model, which `prepare` refuses.
             let valid = core
                 .load(&mut frame, flight.x_row(k), flight.u_row(k))
-                .map_err(aerofdi::online::core_error)?;
+                .map_err(aerofdi::bridge::core_error)?;
             if valid == Validity::Finite {
                 each(k, &frame, &core)?;
             }
@@ -303,7 +303,7 @@ impl PyModel {
 /// None)`.
 type EventTuple = (f64, &'static str, Option<String>, Option<f64>, Option<f64>);
 
-fn event_tuple(e: &MonitorEvent, model: &Model) -> EventTuple {
+fn event_tuple(e: &MonitorEvent, model: &ModelFile) -> EventTuple {
     (
         e.time,
         e.kind.as_str(),
@@ -317,7 +317,7 @@ fn event_tuple(e: &MonitorEvent, model: &Model) -> EventTuple {
 #[pyclass(module = "aerofdi._native", name = "Monitor")]
 struct PyMonitor {
     inner: OwnedMonitor,
-    model: Arc<Model>,
+    model: Arc<ModelFile>,
 }
 
 #[pymethods]
@@ -360,7 +360,7 @@ fn fit(
     config_json: bool,
 ) -> PyResult<PyModel> {
     let model = py
-        .detach(|| -> aerofdi::Result<Model> {
+        .detach(|| -> aerofdi::Result<ModelFile> {
             let config = read_config(config, config_json)?;
             let all: Vec<&Path> = train
                 .iter()
@@ -517,7 +517,7 @@ fn config_from_json(text: &str) -> aerofdi::Result<Config> {
 #[pyclass(module = "aerofdi._native", name = "Evaluation", frozen)]
 struct PyEvaluation {
     evaluation: Evaluation,
-    model: Arc<Model>,
+    model: Arc<ModelFile>,
 }
 
 #[pymethods]
@@ -653,7 +653,7 @@ fn inject_csv(
     duty: f64,
     seed: u64,
 ) -> PyResult<(String, usize, f64)> {
-    use aerofdi::inject::{Fault, Shape};
+    use aerofdi::inject::{FaultSpec, Shape};
     let required = || {
         amplitude.ok_or_else(|| {
             PyValueError::new_err(format!("an amplitude is required for a {shape} fault"))
@@ -688,7 +688,7 @@ fn inject_csv(
             )));
         }
     };
-    let fault = Fault {
+    let fault = FaultSpec {
         sensor,
         at,
         until,

@@ -5,8 +5,8 @@
 //!
 //! `cargo bench -p aerofdi --bench campaign` (add `-- --quick` for a shorter run).
 
-use aerofdi::evaluate::fast::{Projections, Projector};
 use aerofdi::evaluate::offline::{self, OfflinePoint};
+use aerofdi::evaluate::projection::{Projections, Projector};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 

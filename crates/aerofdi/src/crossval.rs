@@ -13,7 +13,7 @@ use crate::config::Config;
 use crate::data::Flight;
 use crate::error::{Error, Result};
 use crate::evaluate::{Evaluation, Settings, evaluate};
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// The flights of one fold, as indices into the flight list.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -60,7 +60,7 @@ pub fn plan(count: usize, validate_count: usize) -> Result<Vec<FoldPlan>> {
 pub struct Fold {
     pub plan: FoldPlan,
     pub test: PathBuf,
-    pub model: Model,
+    pub model: ModelFile,
     pub evaluation: Evaluation,
 }
 

@@ -14,11 +14,11 @@ use std::path::{Path, PathBuf};
 
 use aerofdi_core::{Activation, Method, Statistic};
 
+use crate::bridge::{ModelBuffers, core_error_in};
 use crate::config::Comparison;
 use crate::data::Plan;
 use crate::error::{Error, Result};
-use crate::model::Model;
-use crate::online::{ModelBuffers, core_error_in};
+use crate::model::ModelFile;
 
 /// The header `export` writes.
 pub const HEADER_FILE: &str = "aerofdi_model.h";
@@ -37,13 +37,13 @@ pub struct CSource {
 }
 
 /// XXH64 (seed 0) of the model's JSON: the hash the reports print in hex.
-pub fn model_hash(model: &Model) -> Result<u64> {
+pub fn model_hash(model: &ModelFile) -> Result<u64> {
     Ok(twox_hash::XxHash64::oneshot(0, model.to_json()?.as_bytes()))
 }
 
 /// The C source of `model` (read from `model_path`, named in errors). The model is checked with
 /// the core first, so that `aerofdi_monitor_init` accepts what is written.
-pub fn c_source(model: &Model, model_path: &Path) -> Result<CSource> {
+pub fn c_source(model: &ModelFile, model_path: &Path) -> Result<CSource> {
     let buffers = ModelBuffers::new(model);
     buffers
         .check_with_core()
@@ -228,7 +228,7 @@ typedef struct AerofdiReading {
 ";
 
 /// `aerofdi_model_reading` and its arrays.
-fn reading(model: &Model, model_path: &Path) -> Result<String> {
+fn reading(model: &ModelFile, model_path: &Path) -> Result<String> {
     let plan = Plan::of(&model.config);
     let mut c = String::new();
     let _ = writeln!(
@@ -297,7 +297,7 @@ fn reading(model: &Model, model_path: &Path) -> Result<String> {
 
 /// Writes [`HEADER_FILE`] and [`SOURCE_FILE`] of `model` into `dir` (created if missing), each
 /// file whole (never over the model file); returns their paths.
-pub fn write_c(model: &Model, model_path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
+pub fn write_c(model: &ModelFile, model_path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
     let source = c_source(model, model_path)?;
     if dir.exists() && !dir.is_dir() {
         return Err(Error::Output {

@@ -35,7 +35,7 @@ pub enum Shape {
 
 /// Where and when a fault is injected.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Fault {
+pub struct FaultSpec {
     /// The faulty sensor's column.
     pub sensor: String,
     /// Onset T, in the time column's seconds.
@@ -45,7 +45,7 @@ pub struct Fault {
     pub shape: Shape,
 }
 
-impl Fault {
+impl FaultSpec {
     /// Checks the shape's parameters.
     pub fn validate(&self) -> std::result::Result<(), String> {
         let finite_positive = |v: f64| v.is_finite() && v > 0.0;
@@ -105,7 +105,7 @@ pub fn inject_csv(
     output: impl Write,
     name: &Path,
     time_column: &str,
-    fault: &Fault,
+    fault: &FaultSpec,
 ) -> Result<Injected> {
     let invalid = |detail: String| Error::data(name, DataErrorKind::InvalidFault { detail });
     let unreadable = |e: ::csv::Error| crate::data::unreadable(name, e);
@@ -237,7 +237,7 @@ mod tests {
     const FLIGHT: &str = "t,a,b\n0,1.5,x\n1,2,y\n2,,z\n3,4,w\n4,5,v\n";
 
     fn run(shape: Shape, at: f64, until: Option<f64>) -> Result<(String, Injected)> {
-        let fault = Fault {
+        let fault = FaultSpec {
             sensor: "a".into(),
             at,
             until,
@@ -310,7 +310,7 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(msg.contains("nothing was injected"), "{msg}");
-        let fault = Fault {
+        let fault = FaultSpec {
             sensor: "nope".into(),
             at: 0.0,
             until: None,

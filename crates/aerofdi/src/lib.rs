@@ -8,6 +8,7 @@
 //! report). Per-sample residuals, isolation and belief live in the
 //! `no_std` crate `aerofdi-core`.
 
+pub mod bridge;
 pub mod config;
 pub mod crossval;
 pub mod data;
@@ -18,7 +19,6 @@ pub mod fleet;
 pub mod identify;
 pub mod inject;
 pub mod model;
-pub mod online;
 pub mod output;
 pub mod owned_monitor;
 pub mod report;
@@ -30,4 +30,4 @@ pub use config::Config;
 pub use data::Flight;
 pub use error::{Error, Result};
 pub use identify::fit;
-pub use model::Model;
+pub use model::ModelFile;

@@ -16,7 +16,7 @@ pub const VERSION: u32 = 2;
 /// A fitted model, as stored in the model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Model {
+pub struct ModelFile {
     /// Always [`FORMAT`].
     pub format: String,
     /// Always [`VERSION`].
@@ -52,7 +52,7 @@ pub struct Model {
     pub bayes: BayesConfig,
     pub detection: Detection,
     /// Fault-free statistics that scale the Bayesian bank's inputs (§5.2.1).
-    pub calibration: Calibration,
+    pub calibration: MeanDistances,
     pub training_files: Vec<FileRecord>,
     pub validation_files: Vec<FileRecord>,
     /// The configuration of the fit, verbatim: flights are read again with it (signal sources,
@@ -141,7 +141,7 @@ pub struct FalseAlarmRecord {
 /// Mean fault-free distances min(e⁺, e⁻) per sensor, over the training samples (§5.2.1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct Calibration {
+pub struct MeanDistances {
     pub mean_distance_maha_pr: Vec<f64>,
     pub mean_distance_maha_tr: Vec<f64>,
 }
@@ -155,7 +155,7 @@ pub struct FileRecord {
     pub used_rows: usize,
 }
 
-impl Model {
+impl ModelFile {
     /// Number of sensors n_x.
     pub fn n_x(&self) -> usize {
         self.sensors.len()
@@ -186,13 +186,13 @@ impl Model {
     }
 
     /// Reads and checks a model file.
-    pub fn read(path: &Path) -> Result<Model> {
+    pub fn read(path: &Path) -> Result<ModelFile> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Model::from_json(&text, path)
+        ModelFile::from_json(&text, path)
     }
 
     /// Parses and checks model JSON; `path` is used in error messages.
-    pub fn from_json(text: &str, path: &Path) -> Result<Model> {
+    pub fn from_json(text: &str, path: &Path) -> Result<ModelFile> {
         let err = |message: String| Error::Model {
             path: path.to_path_buf(),
             message,
@@ -221,9 +221,9 @@ impl Model {
             }
             None => return Err(err("no numeric `version` key".into())),
         }
-        let model: Model = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
+        let model: ModelFile = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
         model.check().map_err(err)?;
-        crate::online::ModelBuffers::new(&model)
+        crate::bridge::ModelBuffers::new(&model)
             .check_with_core()
             .map_err(|e| err(format!("the model is not usable by the core: {e}")))?;
         Ok(model)
@@ -346,7 +346,7 @@ impl Model {
     /// W = I − W_x (eq 6), row-major.
     pub fn w(&self) -> Vec<f64> {
         let n = self.n_x();
-        let mut w = Model::flat(&self.wx);
+        let mut w = ModelFile::flat(&self.wx);
         for (k, v) in w.iter_mut().enumerate() {
             *v = if k / n == k % n { 1.0 - *v } else { -*v };
         }

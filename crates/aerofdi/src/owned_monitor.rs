@@ -8,10 +8,10 @@ use std::path::{Path, PathBuf};
 
 use aerofdi_core::{Activation, Method, Monitor};
 
+use crate::bridge::{ModelBuffers, Segments, core_error_in};
 use crate::data::Flight;
 use crate::error::{DataErrorKind, Error, Result, Row};
-use crate::model::Model;
-use crate::online::{ModelBuffers, Segments, core_error_in};
+use crate::model::ModelFile;
 
 /// What happened on a row.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,7 +77,7 @@ impl OwnedMonitor {
     /// `trigger_at`, the bank starts at the first used row at or after that time instead of at
     /// the detector's first alarm.
     pub fn new(
-        model: &Model,
+        model: &ModelFile,
         model_path: &Path,
         method: Method,
         trigger_at: Option<f64>,

@@ -21,10 +21,10 @@ use std::path::Path;
 use aerofdi_core::{Activation, Diagnosis, Method};
 use serde_json::json;
 
+use crate::bridge::{ModelBuffers, Segments, core_error_in};
 use crate::data::{Format, Header, Plan};
 use crate::error::{DataErrorKind, Error, Result, Row as TableRow};
-use crate::model::Model;
-use crate::online::{ModelBuffers, Segments, core_error_in};
+use crate::model::ModelFile;
 
 /// What the stream prints.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -96,7 +96,7 @@ struct Row<'a> {
 
 /// The monitor over rows, writing as it goes.
 struct Runner<'m, W: Write> {
-    model: &'m Model,
+    model: &'m ModelFile,
     settings: StreamSettings,
     output: W,
     summary: StreamSummary,
@@ -110,7 +110,7 @@ struct Runner<'m, W: Write> {
 /// used in error messages; `model_path` names the model in core errors. Output is flushed after
 /// every row.
 pub fn monitor_csv(
-    model: &Model,
+    model: &ModelFile,
     model_path: &Path,
     settings: StreamSettings,
     input: impl BufRead,
@@ -163,7 +163,7 @@ pub fn monitor_csv(
 /// Runs the monitor of `model` over a flight log read whole (ULog, DataFlash, Parquet, or CSV
 /// with the flight-phase keys) with the model's configuration.
 pub fn monitor_file(
-    model: &Model,
+    model: &ModelFile,
     model_path: &Path,
     settings: StreamSettings,
     path: &Path,
@@ -191,7 +191,7 @@ pub fn monitor_file(
 
 /// Whether `path` is read whole by [`monitor_file`] rather than streamed: every format but CSV,
 /// and CSV when the model's configuration has flight-phase keys (they need later rows).
-pub fn reads_whole(model: &Model, path: &Path) -> Result<bool> {
+pub fn reads_whole(model: &ModelFile, path: &Path) -> Result<bool> {
     let phases = model.config.data.min_duration_s > 0.0 || model.config.data.bridge_gaps_s > 0.0;
     Ok(Format::of(path)? != Format::Csv || phases)
 }
@@ -229,7 +229,7 @@ fn locate(e: Error, path: &Path, row: TableRow) -> Error {
 }
 
 impl<'m, W: Write> Runner<'m, W> {
-    fn new(model: &'m Model, settings: StreamSettings, output: W) -> Self {
+    fn new(model: &'m ModelFile, settings: StreamSettings, output: W) -> Self {
         Runner {
             model,
             settings,
@@ -435,7 +435,7 @@ fn finite_or_null(v: f64) -> serde_json::Value {
 }
 
 /// The declaration line of `--summary`.
-pub fn describe(d: &Declaration, model: &Model, sensor: usize) -> String {
+pub fn describe(d: &Declaration, model: &ModelFile, sensor: usize) -> String {
     let unit = &model.sensors[sensor].unit;
     let amplitude = d
         .amplitude

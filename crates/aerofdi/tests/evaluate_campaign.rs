@@ -5,11 +5,11 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use aerofdi::evaluate::fast::Projector;
+use aerofdi::bridge::ModelBuffers;
 use aerofdi::evaluate::online::FlightResiduals;
+use aerofdi::evaluate::projection::Projector;
 use aerofdi::evaluate::{self, Settings};
-use aerofdi::online::ModelBuffers;
-use aerofdi::{Config, Flight, Model};
+use aerofdi::{Config, Flight, ModelFile};
 use aerofdi_core::{Activation, Frame, Method};
 use common::Noise;
 
@@ -68,7 +68,7 @@ fn flight(rows: usize, seed: u64) -> Flight {
     f
 }
 
-fn model() -> Model {
+fn model() -> ModelFile {
     aerofdi::fit(&config(), &[flight(3000, 1)], &[flight(2000, 2)]).unwrap()
 }
 
@@ -90,7 +90,13 @@ struct Direct {
     near_tie: Vec<bool>,
 }
 
-fn direct(model: &Model, flights: &[Flight], method: Method, i: usize, amplitude: f64) -> Direct {
+fn direct(
+    model: &ModelFile,
+    flights: &[Flight],
+    method: Method,
+    i: usize,
+    amplitude: f64,
+) -> Direct {
     let (n, m) = (model.n_x(), model.n_u());
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.model_storage();
@@ -188,7 +194,7 @@ fn the_fast_path_decides_as_the_core_away_from_near_ties() {
 }
 
 /// FIP and RFRE of `evaluate` against counting the direct path's isolations.
-fn check_offline_against_direct(model: &Model, flights: &[Flight], settings: &Settings) {
+fn check_offline_against_direct(model: &ModelFile, flights: &[Flight], settings: &Settings) {
     let ev = evaluate::evaluate(model, flights, settings, &|_| {}).unwrap();
     assert!(!ev.offline.is_empty());
     for p in &ev.offline {

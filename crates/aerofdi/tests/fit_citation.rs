@@ -7,7 +7,7 @@ use aerofdi::data::read_flight;
 use nalgebra::DMatrix;
 
 fn mat(rows: &[Vec<f64>]) -> DMatrix<f64> {
-    DMatrix::from_row_slice(rows.len(), rows[0].len(), &aerofdi::Model::flat(rows))
+    DMatrix::from_row_slice(rows.len(), rows[0].len(), &aerofdi::ModelFile::flat(rows))
 }
 
 #[test]
@@ -77,7 +77,7 @@ fn citation_model_satisfies_the_identities_of_the_method() {
 
     // Round trip of the model file, byte for byte.
     let json = model.to_json().unwrap();
-    let again = aerofdi::Model::from_json(&json, std::path::Path::new("m.json")).unwrap();
+    let again = aerofdi::ModelFile::from_json(&json, std::path::Path::new("m.json")).unwrap();
     assert_eq!(again, model);
     assert_eq!(again.to_json().unwrap(), json);
 }

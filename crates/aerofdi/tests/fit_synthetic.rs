@@ -5,7 +5,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use aerofdi::model::SizeRule;
-use aerofdi::{Config, Flight, Model};
+use aerofdi::{Config, Flight, ModelFile};
 use common::Noise;
 
 const CONFIG: &str = r#"
@@ -116,7 +116,7 @@ fn no_training_flight_is_an_error() {
     assert!(msg.contains("no training flight"), "{msg}");
 }
 
-fn model() -> Model {
+fn model() -> ModelFile {
     aerofdi::fit(&config(), &[flight(800, 6)], &[flight(800, 7)]).unwrap()
 }
 
@@ -126,7 +126,7 @@ fn the_model_file_round_trips() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("m.json");
     model.write(&path).unwrap();
-    let again = Model::read(&path).unwrap();
+    let again = ModelFile::read(&path).unwrap();
     assert_eq!(again, model);
     let bytes = std::fs::read(&path).unwrap();
     again.write(&path).unwrap();
@@ -134,7 +134,7 @@ fn the_model_file_round_trips() {
 }
 
 fn read_error(json: &str) -> String {
-    Model::from_json(json, Path::new("bad.json"))
+    ModelFile::from_json(json, Path::new("bad.json"))
         .unwrap_err()
         .to_string()
 }
@@ -184,7 +184,7 @@ fn the_same_flights_give_the_same_model_bytes() {
 
 /// Runs the steps of `aerofdi::identify::stages` as another process would: the state and every
 /// flight summary through JSON, the flights of a step mapped in reverse order.
-fn fit_by_stages(config: &Config, train: &[Flight], validate: &[Flight]) -> Model {
+fn fit_by_stages(config: &Config, train: &[Flight], validate: &[Flight]) -> ModelFile {
     use aerofdi::identify::{Fitting, FlightSummary, Role};
     let mut state = Fitting::new(config.clone()).to_json().unwrap();
     loop {

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use aerofdi::data::{read_flight, read_signals, write::write_signals};
 use aerofdi::error::{DataErrorKind, Row};
-use aerofdi::{Config, Error, Flight, Model};
+use aerofdi::{Config, Error, Flight, ModelFile};
 
 /// The file and kind of a data error.
 fn data_error(e: Error) -> (PathBuf, Option<String>, DataErrorKind) {
@@ -20,7 +20,7 @@ fn data_error(e: Error) -> (PathBuf, Option<String>, DataErrorKind) {
 }
 
 /// The model with the flight file paths blanked (they differ by construction).
-fn without_paths(mut m: Model) -> Model {
+fn without_paths(mut m: ModelFile) -> ModelFile {
     for f in m
         .training_files
         .iter_mut()

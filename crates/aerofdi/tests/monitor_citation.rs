@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 
 use aerofdi::data::read_flight;
-use aerofdi::inject::{Fault, Shape, inject_csv};
+use aerofdi::inject::{FaultSpec, Shape, inject_csv};
 use aerofdi::stream::{Output, StreamSettings, monitor_csv};
 use aerofdi_core::Method;
 
@@ -23,7 +23,7 @@ fn a_vane_step_is_declared_on_the_vane_with_its_amplitude() {
     )
     .unwrap();
     let onset = 2350.0; // half-way through the airborne part of the 2019 flight
-    let fault = Fault {
+    let fault = FaultSpec {
         sensor: "vane_AOA".into(),
         at: onset,
         until: None,

@@ -177,7 +177,7 @@ fn a_renamed_rescaled_column_gives_identical_declarations() {
         trigger_at: None,
         output: Output::Summary,
     };
-    let run = |model: &aerofdi::Model, data: Vec<u8>| {
+    let run = |model: &aerofdi::ModelFile, data: Vec<u8>| {
         let mut out = Vec::new();
         let summary = monitor_csv(
             model,

@@ -8,7 +8,7 @@ use std::path::Path;
 use aerofdi::evaluate::{self, Evaluation, Settings};
 use aerofdi::report::findings::{self, Holds};
 use aerofdi::report::fit_report;
-use aerofdi::{Config, Flight, Model};
+use aerofdi::{Config, Flight, ModelFile};
 use aerofdi_core::Method;
 
 /// `e` is pure noise: no other signal explains it, so it has no useful model.
@@ -48,12 +48,12 @@ fn flight(rows: usize, seed: u64, bias: f64) -> Flight {
     })
 }
 
-fn model() -> Model {
+fn model() -> ModelFile {
     let config = Config::parse(CONFIG, Path::new("report.toml")).unwrap();
     aerofdi::fit(&config, &[flight(3000, 1, 0.0)], &[flight(2000, 2, 0.0)]).unwrap()
 }
 
-fn evaluation(model: &Model, flights: &[Flight]) -> Evaluation {
+fn evaluation(model: &ModelFile, flights: &[Flight]) -> Evaluation {
     let settings = Settings {
         amplitudes: 10,
         onsets: 3,

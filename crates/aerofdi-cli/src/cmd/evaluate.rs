@@ -103,7 +103,7 @@ impl CampaignArgs {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = aerofdi::Model::read(&args.model)?;
+    let model = aerofdi::ModelFile::read(&args.model)?;
     let settings = args.campaign.settings()?;
     let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
     aerofdi::data::refuse_repeated_flights(&inputs)?;

@@ -15,7 +15,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = aerofdi::Model::read(&args.model)?;
+    let model = aerofdi::ModelFile::read(&args.model)?;
     for path in aerofdi::export::write_c(&model, &args.model, &args.c_dir)? {
         say!("{}", path.display())?;
     }

@@ -86,7 +86,7 @@ fn stage(out: &Path) -> anyhow::Result<(StagedFiles, &std::ffi::OsStr)> {
 /// each into place beside `out`, the model last: each file appears whole, and a model file only
 /// with its figures and report. Returns the figures' and the report's paths.
 fn write_model(
-    model: &aerofdi::Model,
+    model: &aerofdi::ModelFile,
     staged: StagedFiles,
     name: &std::ffi::OsStr,
     out: &Path,

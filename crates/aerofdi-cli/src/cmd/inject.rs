@@ -3,7 +3,7 @@
 use std::io::{BufReader, BufWriter, Write};
 use std::path::PathBuf;
 
-use aerofdi::inject::{Fault, Shape, inject_csv};
+use aerofdi::inject::{FaultSpec, Shape, inject_csv};
 use aerofdi::output::{StagedFile, refuse_inputs};
 use anyhow::{Context, bail};
 
@@ -89,7 +89,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             duty: args.duty,
         },
     };
-    let fault = Fault {
+    let fault = FaultSpec {
         sensor: args.sensor.clone(),
         at: args.at,
         until: args.until,

@@ -34,7 +34,7 @@ fn parse_method(text: &str) -> Result<Method, String> {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
-    let model = aerofdi::Model::read(&args.model)?;
+    let model = aerofdi::ModelFile::read(&args.model)?;
     let settings = StreamSettings {
         method: args.method,
         trigger_at: args.trigger_at,

@@ -3,7 +3,7 @@
 
 use super::best_projection;
 use crate::linalg::for_each_row_dot;
-use crate::{Frame, Model};
+use crate::{Frame, PreparedModel};
 
 /// Maha-Pr. With `r̄ = r/‖r‖`, precomputed `S_r⁻¹ w̄_j` and `q_j = w̄_jᵀ S_r⁻¹ w̄_j`, the columns
 /// `g_j = r̄ ∓ w̄_j` of `G` (eq 13) have
@@ -11,7 +11,7 @@ use crate::{Frame, Model};
 /// `r̄ᵀ S_r⁻¹ r̄ − 2 |w̄_jᵀ S_r⁻¹ r̄| + q_j`. `r̄ᵀ S_r⁻¹ r̄ = ‖L⁻¹ r‖² / ‖r‖²` comes with the
 /// frame, so the whole sample costs O(n²) instead of the O(n³) of Table 1.
 pub(super) fn primary(
-    model: &Model<'_>,
+    model: &PreparedModel<'_>,
     frame: &Frame<'_>,
     errors: Option<&mut [f64]>,
 ) -> Option<usize> {
@@ -50,7 +50,7 @@ pub(super) fn transformed_error(t: f64, inv_norm: f64) -> f64 {
 /// Maha-Tr. `‖ρ̄ ∓ w̄_ρj‖² = 2 ∓ 2 t_j/‖ρ‖` with `t_j = w̄_ρjᵀ ρ` (eq 32–33); the smaller sign is
 /// `2 − 2|t_j|/‖ρ‖`, and `i_F = argmax_j |t_j|` (eq 34 with 16).
 pub(super) fn transformed(
-    model: &Model<'_>,
+    model: &PreparedModel<'_>,
     frame: &Frame<'_>,
     mut errors: Option<&mut [f64]>,
 ) -> Option<usize> {

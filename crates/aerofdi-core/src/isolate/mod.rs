@@ -1,6 +1,6 @@
 //! Per-sample fault isolation and amplitude estimation by the four methods of §3–4.
 //!
-//! [`Model::isolate`] fills one error per sensor — the input of the Bayesian bank before its
+//! [`PreparedModel::isolate`] fills one error per sensor — the input of the Bayesian bank before its
 //! scaling — and returns the isolated sensor `i_F` with its amplitude estimate `Â`:
 //!
 //! | method | error `e_i` | `i_F` | `Â` (normalised) |
@@ -32,7 +32,7 @@ mod rbe;
 
 use crate::error::check_len;
 use crate::linalg::{dot, for_each_row_dot};
-use crate::{Error, Frame, Method, Model, Validity};
+use crate::{Error, Frame, Method, PreparedModel, Validity};
 
 /// The outcome of isolating one sample with one method.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +65,7 @@ fn best_projection(rows: &[f64], v: &[f64], mut projections: Option<&mut [f64]>)
 /// Maha-Tr and RBE-Tr from one pass over `t_j = w̄_ρjᵀ ρ`: they isolate the same sensor (module
 /// docs) and differ only in how `t_j` becomes an error.
 fn transformed_both(
-    model: &Model<'_>,
+    model: &PreparedModel<'_>,
     frame: &Frame<'_>,
     maha_errors: &mut [f64],
     rbe_errors: &mut [f64],
@@ -88,7 +88,7 @@ fn transformed_both(
     sensor
 }
 
-impl Model<'_> {
+impl PreparedModel<'_> {
     /// Isolates the sample loaded in `frame` with `method`, filling `errors` (n) with one error
     /// per sensor (see the module docs). Returns `None` when no direction is defined.
     pub fn isolate(
@@ -105,14 +105,14 @@ impl Model<'_> {
         Ok(isolation)
     }
 
-    /// [`Model::isolate`] without the per-sensor errors: only `i_F` and `Â`, which saves the n
+    /// [`PreparedModel::isolate`] without the per-sensor errors: only `i_F` and `Â`, which saves the n
     /// square roots (all that a campaign counting correct isolations needs).
     pub fn isolation(&self, method: Method, frame: &Frame<'_>) -> Result<Option<Isolation>, Error> {
         self.run(method, frame, None)
     }
 
     /// All four methods at once, in the order of [`Method::ALL`]: `errors` (4n) receives the
-    /// errors of method `k` in `errors[k·n..(k+1)·n]`, exactly as [`Model::isolate`] gives them.
+    /// errors of method `k` in `errors[k·n..(k+1)·n]`, exactly as [`PreparedModel::isolate`] gives them.
     /// Maha-Tr and RBE-Tr share their projections, so this is cheaper than four calls.
     pub fn isolate_all(
         &self,
@@ -122,7 +122,7 @@ impl Model<'_> {
         self.isolate_all_projecting(frame, errors, None)
     }
 
-    /// [`Model::isolate_all`], also writing the whitened projections `t_j = w̄_ρjᵀ ρ` (n) that
+    /// [`PreparedModel::isolate_all`], also writing the whitened projections `t_j = w̄_ρjᵀ ρ` (n) that
     /// Maha-Tr and RBE-Tr share into `projections` (left untouched when `‖ρ‖` is zero or not
     /// finite): the directional detector's input at no extra cost.
     pub(crate) fn isolate_all_projecting(
@@ -166,7 +166,7 @@ impl Model<'_> {
         Ok(out)
     }
 
-    /// [`Model::isolate_all_projecting`] for `method` alone (the transformed projections are
+    /// [`PreparedModel::isolate_all_projecting`] for `method` alone (the transformed projections are
     /// always computed): the other methods' isolations are `None` and their errors untouched.
     pub(crate) fn isolate_one_projecting(
         &self,

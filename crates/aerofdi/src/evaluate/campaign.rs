@@ -6,20 +6,20 @@ use std::time::Instant;
 
 use aerofdi_core::{BeliefBank, Frame, Method};
 
-use super::fast::Projector;
 use super::offline;
 use super::online::{FlightResiduals, Runner};
+use super::projection::Projector;
 use super::{Evaluation, FlightSummary, Settings, Timings, endtoend, faults};
+use crate::bridge::{ModelBuffers, Segments, core_error};
 use crate::data::Flight;
 use crate::error::{Error, Result};
-use crate::model::Model;
-use crate::online::{ModelBuffers, Segments, core_error};
+use crate::model::ModelFile;
 
 /// Runs the campaigns of `settings` with `model` on `flights` (read with
 /// [`read_flights`](super::read_flights)).
 /// `progress` is told the name of each stage as it starts.
 pub fn evaluate(
-    model: &Model,
+    model: &ModelFile,
     flights: &[Flight],
     settings: &Settings,
     progress: &dyn Fn(&str),
@@ -238,7 +238,7 @@ pub fn evaluate(
         false_alarms,
         traces,
         storage: (
-            aerofdi_core::Model::storage_len(n, m),
+            aerofdi_core::PreparedModel::storage_len(n, m),
             Frame::len(n, m) + 2 * n,
         ),
         timings,
@@ -248,7 +248,7 @@ pub fn evaluate(
 /// Best of three passes of load + isolate + bank update over the used samples, ns per sample.
 fn time_per_sample(
     buffers: &ModelBuffers,
-    model: &Model,
+    model: &ModelFile,
     flights: &[Flight],
     method: Method,
 ) -> Result<f64> {

@@ -16,8 +16,8 @@ use aerofdi_core::{Activation, Method, Monitor, MonitorConfig};
 use rayon::prelude::*;
 
 use super::online::FlightResiduals;
+use crate::bridge::{ModelBuffers, core_error};
 use crate::error::{Error, Result};
-use crate::online::{ModelBuffers, core_error};
 
 /// One point of the end-to-end curves.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

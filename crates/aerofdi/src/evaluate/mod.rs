@@ -3,7 +3,7 @@
 //! fault amplitude.
 //!
 //! * [`offline`]: step faults on every used sample, FIP (eq 48) and RFRE (eq 49), through the
-//!   projection fast path of [`fast`];
+//!   projection fast path of [`projection`];
 //! * [`online`]: the bank started at equally spaced onsets, isolation delay (eq 50), and the belief
 //!   traces of Fig. 10–12;
 //! * [`evaluate`] (`campaign.rs`) runs them on a model and its flights with the [`Settings`] and
@@ -16,9 +16,9 @@
 
 mod campaign;
 pub mod endtoend;
-pub mod fast;
 pub mod offline;
 pub mod online;
+pub mod projection;
 mod settings;
 
 use std::path::PathBuf;
@@ -29,10 +29,10 @@ pub use self::campaign::evaluate;
 use self::endtoend::{EndToEndPoint, FalseAlarms};
 use self::offline::OfflinePoint;
 use self::online::{OnlinePoint, Trace};
-pub use self::settings::{Fault, Settings, faults};
+pub use self::settings::{FaultySensor, Settings, faults};
 use crate::data::Flight;
 use crate::error::Result;
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// An evaluation flight.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -64,7 +64,7 @@ pub struct Timings {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Evaluation {
     pub settings: Settings,
-    pub faults: Vec<Fault>,
+    pub faults: Vec<FaultySensor>,
     pub flights: Vec<FlightSummary>,
     /// Observation window in samples.
     pub window_samples: usize,
@@ -79,7 +79,7 @@ pub struct Evaluation {
     /// The end-to-end monitor's false alarms on the fault-free evaluation flights, per method.
     pub false_alarms: Option<Vec<FalseAlarms>>,
     /// Belief traces (the first flight with a valid onset), ordered sensor, amplitude (as
-    /// [`Fault::trace_amplitudes`]).
+    /// [`FaultySensor::trace_amplitudes`]).
     pub traces: Vec<Trace>,
     /// Sizes of the core's state per method: `(model storage, per-sample state)` in `f64`s.
     pub storage: (usize, usize),
@@ -88,7 +88,7 @@ pub struct Evaluation {
 
 /// Reads evaluation flights with the configuration the model was fitted with (sources,
 /// conversions, resampling, sample rule and flight phases).
-pub fn read_flights(model: &Model, paths: &[PathBuf]) -> Result<Vec<Flight>> {
+pub fn read_flights(model: &ModelFile, paths: &[PathBuf]) -> Result<Vec<Flight>> {
     crate::data::read_flights(paths, &model.config)
 }
 

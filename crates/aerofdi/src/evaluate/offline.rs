@@ -4,13 +4,13 @@
 //!
 //! The work is split into tasks of one sensor and [`CHUNK`] consecutive samples, run in parallel
 //! with rayon; each task scores every amplitude and method on its samples through
-//! [`Projector::score`](super::fast::Projector::score). The partial sums are then added in task
+//! [`Projector::score`](super::projection::Projector::score). The partial sums are then added in task
 //! order, so the result does not depend on the number of threads or their scheduling.
 
 use aerofdi_core::Method;
 use rayon::prelude::*;
 
-use super::fast::{Projections, Projector, Scratch, Tally};
+use super::projection::{Projections, Projector, Scratch, Tally};
 use crate::error::Result;
 
 /// Samples per parallel task.

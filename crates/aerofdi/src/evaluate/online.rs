@@ -4,7 +4,7 @@
 //! declaration threshold.
 //!
 //! Every sample goes through the core itself: `r = r₀ + a·w_i` is loaded with
-//! `Model::load_residual`, isolated with `Model::isolate` and fed to a `BeliefBank` with the
+//! `ModelFile::load_residual`, isolated with `ModelFile::isolate` and fed to a `BeliefBank` with the
 //! method's scaling (§5.2.1 by the mean fault-free distance, §5.2.2 by the second-smallest
 //! error), exactly as the core's `Monitor` does after `trigger()`.
 //!
@@ -27,9 +27,9 @@
 use aerofdi_core::{BeliefBank, Frame, Method};
 use rayon::prelude::*;
 
+use crate::bridge::core_error;
 use crate::error::{Error, Result};
-use crate::model::Model;
-use crate::online::core_error;
+use crate::model::ModelFile;
 
 /// The fault-free primary residuals of one flight's used samples, in normalised units.
 #[derive(Debug, Clone)]
@@ -38,7 +38,7 @@ pub struct FlightResiduals {
     pub time: Vec<f64>,
     /// Row of each used sample in the flight.
     pub row: Vec<usize>,
-    /// Whether each used sample begins a segment (after a gap, see `online::Segments`).
+    /// Whether each used sample begins a segment (after a gap, see `bridge::Segments`).
     pub starts: Vec<bool>,
     /// `r₀ − b`, row-major `used × n`: the residual minus the monitor's tracked bias on the
     /// fault-free flight, what its isolators see (NaN rows for unusable samples).
@@ -156,7 +156,7 @@ pub struct Trace {
 
 /// What a bank run needs: the prepared core model, the fault directions and the bank settings.
 pub struct Runner<'a> {
-    core: aerofdi_core::Model<'a>,
+    core: aerofdi_core::PreparedModel<'a>,
     n: usize,
     m: usize,
     /// Column `i` of `W` is `w[k * n + i]`.
@@ -186,7 +186,11 @@ struct Buffers {
 
 impl<'a> Runner<'a> {
     /// `core` prepared from `model`, `w` = `I − W_x` row-major.
-    pub fn new(core: aerofdi_core::Model<'a>, model: &'a Model, w: &'a [f64]) -> Runner<'a> {
+    pub fn new(
+        core: aerofdi_core::PreparedModel<'a>,
+        model: &'a ModelFile,
+        w: &'a [f64],
+    ) -> Runner<'a> {
         Runner {
             core,
             n: core.n(),

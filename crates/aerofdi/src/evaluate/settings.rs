@@ -1,11 +1,11 @@
 //! What a campaign injects and how it observes it: the [`Settings`] and the faulty sensors
-//! ([`Fault`]) they choose, with their largest fault `A_M` and the amplitudes swept.
+//! ([`FaultySensor`]) they choose, with their largest fault `A_M` and the amplitudes swept.
 
 use aerofdi_core::Method;
 
 use crate::error::{Error, Result};
 use crate::evaluate::offline;
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// What to inject and how to observe it.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -47,7 +47,7 @@ impl Default for Settings {
 
 /// One faulty sensor of the campaign.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Fault {
+pub struct FaultySensor {
     /// Index in model order.
     pub sensor: usize,
     pub name: String,
@@ -65,7 +65,7 @@ pub struct Fault {
     pub evaluation_residual: (f64, f64),
 }
 
-impl Fault {
+impl FaultySensor {
     /// The amplitudes of the belief traces: `±A_M`, `±A_M/2`, `±σ_i √S_r,ii` (Fig. 10–12).
     pub fn trace_amplitudes(&self) -> [f64; 6] {
         let (a, s) = (self.max_fault, self.residual_std);
@@ -74,7 +74,7 @@ impl Fault {
 }
 
 /// The faulty sensors of `settings` with their `A_M` and amplitudes.
-pub fn faults(model: &Model, settings: &Settings) -> Result<Vec<Fault>> {
+pub fn faults(model: &ModelFile, settings: &Settings) -> Result<Vec<FaultySensor>> {
     let err = |m: String| Error::Evaluate(m);
     if settings.amplitudes < 2 {
         return Err(err(format!(
@@ -131,7 +131,7 @@ pub fn faults(model: &Model, settings: &Settings) -> Result<Vec<Fault>> {
                 ))
             })?;
             let s = &model.sensors[i];
-            Ok(Fault {
+            Ok(FaultySensor {
                 sensor: i,
                 name: s.name.clone(),
                 unit: s.unit.clone(),

@@ -26,11 +26,11 @@
 use aerofdi_core::{Activation, Method, Monitor};
 use serde::{Deserialize, Serialize};
 
+use crate::bridge::{ModelBuffers, core_error, replay};
 use crate::config::DetectionStatistic;
 use crate::data::Flight;
 use crate::error::{Error, Result};
-use crate::model::{FalseAlarmRecord, Model};
-use crate::online::{ModelBuffers, core_error, replay};
+use crate::model::{FalseAlarmRecord, ModelFile};
 
 /// Role of a training flight in the model's calibration records.
 pub const TRAINING: &str = "training";
@@ -40,7 +40,7 @@ pub const VALIDATION: &str = "validation";
 /// Step 2: the mean fault-free distances and the thresholds of `model` from the [`FaultFree`]
 /// summaries of its calibration flights (training then validation, in the order of
 /// `model.training_files` and `model.validation_files`, whose used rows give the hours).
-pub fn set_thresholds(model: &mut Model, fault_free: &[FaultFree]) -> Result<()> {
+pub fn set_thresholds(model: &mut ModelFile, fault_free: &[FaultFree]) -> Result<()> {
     let n = model.n_x();
     let settings = &model.config.detection;
     let directional = settings.statistic == DetectionStatistic::Directional;
@@ -132,7 +132,7 @@ pub fn set_thresholds(model: &mut Model, fault_free: &[FaultFree]) -> Result<()>
 
 /// Step 3: what the calibrated monitor of each method does on one calibration flight of
 /// `role` ([`TRAINING`] or [`VALIDATION`]): its alarm episodes (of `rbe-tr`) and declarations.
-pub fn false_alarms(model: &Model, flight: &Flight, role: &str) -> Result<FalseAlarmRecord> {
+pub fn false_alarms(model: &ModelFile, flight: &Flight, role: &str) -> Result<FalseAlarmRecord> {
     let buffers = ModelBuffers::new(model);
     let gap_s = model.config.data.segment_gap_s;
     let mut detections = 0;
@@ -246,7 +246,7 @@ pub struct FaultFree {
 
 impl FaultFree {
     /// Runs the monitor of `model` (its thresholds ignored) over `flight`.
-    pub fn of(model: &Model, flight: &Flight) -> Result<FaultFree> {
+    pub fn of(model: &ModelFile, flight: &Flight) -> Result<FaultFree> {
         let n = model.n_x();
         let settings = &model.config.detection;
         let directional = settings.statistic == DetectionStatistic::Directional;

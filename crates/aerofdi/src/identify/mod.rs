@@ -1,4 +1,4 @@
-//! Identification (§7): from fault-free flights to a [`Model`]. Z-score with pooled training
+//! Identification (§7): from fault-free flights to a [`ModelFile`]. Z-score with pooled training
 //! statistics (eq 44), select each sensor's regressors stepwise, choose the model size by
 //! validation RMSE (Fig. 2), then W = I − W_x, S_r (eq 24) and W_t (eq 28–31), then calibrate
 //! the online monitor's detector on the fault-free flights. Every step is a per-flight summary
@@ -22,11 +22,11 @@ pub use self::standardize::{Extent, Gram, Moments, Standardization};
 use crate::config::Config;
 use crate::data::Flight;
 use crate::error::Result;
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// Fits the model of `config`'s sensors on the `train` flights, choosing each model's size on
 /// the `validate` flights (or keeping the stepwise result when there are none): the steps of
 /// [`stages`] in this process.
-pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Model> {
+pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<ModelFile> {
     stages::run(config, train, validate)
 }

@@ -30,7 +30,7 @@ use super::transform;
 use crate::config::Config;
 use crate::data::Flight;
 use crate::error::{Error, Result};
-use crate::model::{FalseAlarmRecord, FileRecord, Model, Signal, SizeRule};
+use crate::model::{FalseAlarmRecord, FileRecord, ModelFile, Signal, SizeRule};
 
 /// A map step of identification, in the order they run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -142,13 +142,13 @@ enum Stage {
         models: SensorModels,
     },
     FaultFree {
-        model: Box<Model>,
+        model: Box<ModelFile>,
     },
     FalseAlarms {
-        model: Box<Model>,
+        model: Box<ModelFile>,
     },
     Done {
-        model: Box<Model>,
+        model: Box<ModelFile>,
     },
 }
 
@@ -350,7 +350,7 @@ impl Fitting {
     }
 
     /// The model, once every step is reduced.
-    pub fn into_model(self) -> Result<Model> {
+    pub fn into_model(self) -> Result<ModelFile> {
         match self.stage {
             Stage::Done { model } => Ok(*model),
             _ => Err(Error::Identify(format!(
@@ -373,7 +373,7 @@ impl Fitting {
 
 /// Runs every step on flights in this process: each flight of a step in parallel, the
 /// reduction in flight order.
-pub fn run(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<Model> {
+pub fn run(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<ModelFile> {
     let mut fitting = Fitting::new(config.clone());
     for f in train.iter().chain(validate) {
         fitting.check_flight(f)?;
@@ -534,7 +534,7 @@ fn uncalibrated(
     validation: Option<&ResidualSums>,
     training_files: &[FileRecord],
     validation_files: &[FileRecord],
-) -> Result<Model> {
+) -> Result<ModelFile> {
     let n = config.sensors.len();
     let names = signal_names(config);
     let s_r = train.covariance();
@@ -559,7 +559,7 @@ fn uncalibrated(
         std: standard.std[j],
         max_fault,
     };
-    Ok(Model {
+    Ok(ModelFile {
         format: crate::model::FORMAT.to_string(),
         version: crate::model::VERSION,
         name: config.name.clone(),
@@ -599,7 +599,7 @@ fn uncalibrated(
             exceedance: 0.0,
             calibration_flights: Vec::new(),
         },
-        calibration: crate::model::Calibration {
+        calibration: crate::model::MeanDistances {
             mean_distance_maha_pr: vec![1.0; n],
             mean_distance_maha_tr: vec![1.0; n],
         },

@@ -6,7 +6,7 @@ use aerofdi_core::Method;
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::evaluate::{Evaluation, Fault};
+use crate::evaluate::{Evaluation, FaultySensor};
 
 /// One colour per method, in [`Method::ALL`] order.
 pub const METHOD_COLORS: [RGBColor; Method::COUNT] = [
@@ -136,7 +136,7 @@ pub fn method_label(method: Method) -> String {
     .to_string()
 }
 
-fn unit_suffix(f: &Fault) -> String {
+fn unit_suffix(f: &FaultySensor) -> String {
     if f.unit.is_empty() {
         String::new()
     } else {
@@ -145,7 +145,7 @@ fn unit_suffix(f: &Fault) -> String {
 }
 
 /// Fig. 4–6: FIP of the four methods against the amplitude for `fault`.
-pub fn fip_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
+pub fn fip_svg(ev: &Evaluation, fault: &FaultySensor) -> Result<String> {
     let series = Method::ALL
         .into_iter()
         .map(|m| Series {
@@ -173,7 +173,7 @@ pub fn fip_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
 pub const RFRE_TOP: f64 = 100.0;
 
 /// Fig. 7–9: RFRE of the four methods against the amplitude for `fault`.
-pub fn rfre_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
+pub fn rfre_svg(ev: &Evaluation, fault: &FaultySensor) -> Result<String> {
     let series = Method::ALL
         .into_iter()
         .map(|m| Series {
@@ -202,7 +202,7 @@ pub fn rfre_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
 }
 
 /// Fig. 13–15: mean isolation delay against the amplitude (no point: nothing isolated).
-pub fn delay_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
+pub fn delay_svg(ev: &Evaluation, fault: &FaultySensor) -> Result<String> {
     let Some(online) = &ev.online else {
         return Err(Error::Evaluate("no online campaign was run".into()));
     };
@@ -231,7 +231,7 @@ pub fn delay_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
 }
 
 /// Fig. 10–12: the faulty sensor's belief after the onset for the trace amplitudes.
-pub fn trace_svg(ev: &Evaluation, fault: &Fault) -> Result<String> {
+pub fn trace_svg(ev: &Evaluation, fault: &FaultySensor) -> Result<String> {
     let window = ev.window_samples as f64 * ev.sample_time;
     let traces: Vec<_> = ev
         .traces

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// Colour of the training flights.
 pub const TRAIN: RGBColor = RGBColor(31, 119, 180);
@@ -14,7 +14,7 @@ pub const TRAIN: RGBColor = RGBColor(31, 119, 180);
 pub const VALIDATION: RGBColor = RGBColor(214, 39, 40);
 
 /// Writes both fit figures next to `model_path` and returns their paths.
-pub fn write_fit_figures(model: &Model, model_path: &Path) -> Result<Vec<PathBuf>> {
+pub fn write_fit_figures(model: &ModelFile, model_path: &Path) -> Result<Vec<PathBuf>> {
     let stem = model_path
         .file_stem()
         .map_or("model".into(), |s| s.to_string_lossy().into_owned());
@@ -34,13 +34,13 @@ fn figure_error(path: &Path) -> impl Fn(String) -> Error + '_ {
 }
 
 /// Fig. 2 written to `path` (see [`rmse_vs_regressors_svg`]).
-pub fn rmse_vs_regressors(model: &Model, path: &Path) -> Result<()> {
+pub fn rmse_vs_regressors(model: &ModelFile, path: &Path) -> Result<()> {
     let svg = rmse_vs_regressors_svg(model).map_err(|e| relocate(e, path))?;
     std::fs::write(path, svg).map_err(|e| Error::io(path, e))
 }
 
 /// Fig. 3 written to `path` (see [`rmse_per_sensor_svg`]).
-pub fn rmse_per_sensor(model: &Model, path: &Path) -> Result<()> {
+pub fn rmse_per_sensor(model: &ModelFile, path: &Path) -> Result<()> {
     let svg = rmse_per_sensor_svg(model).map_err(|e| relocate(e, path))?;
     std::fs::write(path, svg).map_err(|e| Error::io(path, e))
 }
@@ -58,7 +58,7 @@ fn relocate(e: Error, path: &Path) -> Error {
 
 /// Fig. 2 as an SVG document: one panel per sensor, training and validation RMSE of the nested
 /// models along the entering order, with the chosen size marked.
-pub fn rmse_vs_regressors_svg(model: &Model) -> Result<String> {
+pub fn rmse_vs_regressors_svg(model: &ModelFile) -> Result<String> {
     let n = model.selection.len();
     let cols = 4.min(n.max(1));
     let rows = n.div_ceil(cols);
@@ -132,7 +132,7 @@ pub fn rmse_vs_regressors_svg(model: &Model) -> Result<String> {
 
 /// Fig. 3 as an SVG document: training and validation RMSE of each sensor's chosen model, as
 /// grouped bars.
-pub fn rmse_per_sensor_svg(model: &Model) -> Result<String> {
+pub fn rmse_per_sensor_svg(model: &ModelFile) -> Result<String> {
     let n = model.selection.len();
     let path = Path::new("rmse-per-sensor.svg");
     let err = figure_error(path);

@@ -1,13 +1,13 @@
 //! What the results say, as data: the summary table (sensor × method), the sensors that need
 //! attention, and which of the paper's findings hold on the evaluated data. Everything here is
-//! computed from an [`Evaluation`] and its [`Model`]; the HTML only renders it.
+//! computed from an [`Evaluation`] and its [`ModelFile`]; the HTML only renders it.
 
 use aerofdi_core::Method;
 
 use super::campaign_figures::method_label;
 use crate::evaluate::online::OnlinePoint;
-use crate::evaluate::{Evaluation, Fault};
-use crate::model::Model;
+use crate::evaluate::{Evaluation, FaultySensor};
+use crate::model::ModelFile;
 
 /// FIP level of the amplitude criterion (Table 5's criterion, §8).
 pub const FIP_LEVEL: f64 = 80.0;
@@ -110,7 +110,7 @@ fn mean(values: impl Iterator<Item = f64>) -> Option<f64> {
 }
 
 /// FIP of `method` at `−A_M` and `+A_M` on `fault`.
-pub fn fip_at_max(ev: &Evaluation, method: Method, fault: &Fault) -> (f64, f64) {
+pub fn fip_at_max(ev: &Evaluation, method: Method, fault: &FaultySensor) -> (f64, f64) {
     let curve = ev.fip_curve(method, fault.sensor);
     let at = |sign: f64| {
         curve
@@ -123,7 +123,7 @@ pub fn fip_at_max(ev: &Evaluation, method: Method, fault: &Fault) -> (f64, f64) 
 
 /// Mean isolation delay of `method` on `fault` over the amplitudes `|A| ≥ A_M/2` where some
 /// onset was isolated (ideal detection).
-pub fn medium_large_delay(ev: &Evaluation, method: Method, fault: &Fault) -> Option<f64> {
+pub fn medium_large_delay(ev: &Evaluation, method: Method, fault: &FaultySensor) -> Option<f64> {
     let online = ev.online.as_ref()?;
     mean(
         online
@@ -141,7 +141,7 @@ pub fn medium_large_delay(ev: &Evaluation, method: Method, fault: &Fault) -> Opt
 fn medium_large_share(
     ev: &Evaluation,
     method: Method,
-    fault: &Fault,
+    fault: &FaultySensor,
     count: impl Fn(&OnlinePoint) -> usize,
 ) -> Option<f64> {
     let online = ev.online.as_ref()?;
@@ -156,17 +156,21 @@ fn medium_large_share(
 }
 
 /// Share of onsets with `|A| ≥ A_M/2` that `method` isolates within the window, percent.
-pub fn medium_large_isolated(ev: &Evaluation, method: Method, fault: &Fault) -> Option<f64> {
+pub fn medium_large_isolated(ev: &Evaluation, method: Method, fault: &FaultySensor) -> Option<f64> {
     medium_large_share(ev, method, fault, |p| p.isolated)
 }
 
 /// Share of onsets with `|A| ≥ A_M/2` where `method` declares another sensor first, percent.
-pub fn medium_large_wrong(ev: &Evaluation, method: Method, fault: &Fault) -> Option<f64> {
+pub fn medium_large_wrong(ev: &Evaluation, method: Method, fault: &FaultySensor) -> Option<f64> {
     medium_large_share(ev, method, fault, |p| p.wrong)
 }
 
 /// The smallest `|A|` from which the FIP stays ≥ [`FIP_LEVEL`] on both signs (the larger side).
-pub fn min_amplitude_both_signs(ev: &Evaluation, method: Method, fault: &Fault) -> Option<f64> {
+pub fn min_amplitude_both_signs(
+    ev: &Evaluation,
+    method: Method,
+    fault: &FaultySensor,
+) -> Option<f64> {
     let (neg, pos) =
         crate::evaluate::offline::min_amplitude(&ev.fip_curve(method, fault.sensor), FIP_LEVEL);
     Some(neg?.max(pos?))
@@ -231,7 +235,7 @@ pub fn summary(ev: &Evaluation) -> Summary {
 }
 
 /// The end-to-end correct share at `−A_M` and `+A_M`, the smaller of the two.
-fn endtoend_at_max(ev: &Evaluation, method: Method, f: &Fault) -> Option<f64> {
+fn endtoend_at_max(ev: &Evaluation, method: Method, f: &FaultySensor) -> Option<f64> {
     let points = ev.endtoend.as_ref()?;
     let at = |a: f64| {
         points
@@ -244,7 +248,7 @@ fn endtoend_at_max(ev: &Evaluation, method: Method, f: &Fault) -> Option<f64> {
 
 /// Cosine between the fault directions of sensors `i` and `j` in the transformed residual space
 /// (`w_ρ = T w`), the quantity Maha-Tr and RBE-Tr isolate by (docs/method.md).
-fn transformed_directions(model: &Model) -> Vec<Vec<f64>> {
+fn transformed_directions(model: &ModelFile) -> Vec<Vec<f64>> {
     let n = model.n_x();
     let w = model.w();
     (0..n)
@@ -261,7 +265,7 @@ fn transformed_directions(model: &Model) -> Vec<Vec<f64>> {
 }
 
 /// The sensor whose fault direction is closest to `i`'s, with `|cos|`.
-pub fn nearest_direction(model: &Model, i: usize) -> Option<(usize, f64)> {
+pub fn nearest_direction(model: &ModelFile, i: usize) -> Option<(usize, f64)> {
     let dirs = transformed_directions(model);
     let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
     let ni = norm(dirs.get(i)?);
@@ -290,7 +294,7 @@ pub const BIAS_MARGIN_STD: f64 = 3.0;
 /// One line per sensor that needs attention, with the numbers that show it: no useful model, FIP
 /// below [`ATTENTION_FIP`] at `±A_M` for every method (with what explains it, or that the bias
 /// does not), wrong first declarations of medium–large faults, slow declarations.
-pub fn attention(ev: &Evaluation, model: &Model, summary: &Summary) -> Vec<Attention> {
+pub fn attention(ev: &Evaluation, model: &ModelFile, summary: &Summary) -> Vec<Attention> {
     let mut out = Vec::new();
     for (i, s) in model.selection.iter().enumerate() {
         let mut parts = Vec::new();
@@ -317,7 +321,12 @@ pub fn attention(ev: &Evaluation, model: &Model, summary: &Summary) -> Vec<Atten
     out
 }
 
-fn campaign_attention(ev: &Evaluation, model: &Model, row: &SensorRow, f: &Fault) -> Vec<String> {
+fn campaign_attention(
+    ev: &Evaluation,
+    model: &ModelFile,
+    row: &SensorRow,
+    f: &FaultySensor,
+) -> Vec<String> {
     let mut parts = Vec::new();
     let u = &f.unit;
     let (best_fip, best_method) = Method::ALL

@@ -11,10 +11,10 @@ use plotters::prelude::*;
 
 use super::findings::NO_MODEL_RMSE;
 use super::{esc, figures, file_stem, inline};
+use crate::bridge::{ModelBuffers, core_error};
 use crate::data::Flight;
 use crate::error::{Error, Result};
-use crate::model::{Model, SizeRule};
-use crate::online::{ModelBuffers, core_error};
+use crate::model::{ModelFile, SizeRule};
 
 /// Bins of a residual histogram.
 const BINS: usize = 40;
@@ -52,7 +52,7 @@ impl ResidualStats {
 
 /// Per sensor (model order), the fault-free residuals `σ_i r_i` of the used, finite samples of
 /// `flights`, in the sensor's unit.
-pub fn residuals(model: &Model, flights: &[Flight]) -> Result<Vec<ResidualStats>> {
+pub fn residuals(model: &ModelFile, flights: &[Flight]) -> Result<Vec<ResidualStats>> {
     let (n, m) = (model.n_x(), model.n_u());
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.model_storage();
@@ -93,7 +93,7 @@ pub struct Warning {
 
 /// The warnings of a fit, from the model and the residual statistics.
 pub fn warnings(
-    model: &Model,
+    model: &ModelFile,
     train: &[ResidualStats],
     validate: &[ResidualStats],
 ) -> Vec<Warning> {
@@ -166,7 +166,7 @@ pub fn warnings(
 }
 
 /// Tables 3–4 as an HTML table (shared by the fit and the campaign report).
-pub fn tables_3_4(h: &mut String, model: &Model) {
+pub fn tables_3_4(h: &mut String, model: &ModelFile) {
     let rule = match model.size_rule {
         SizeRule::MinimumValidationRmse => "nested model with the minimum validation RMSE (§7)",
         SizeRule::Stepwise => "every regressor the stepwise selection kept (no validation flights)",
@@ -315,7 +315,7 @@ pub fn report_path(model_path: &Path) -> PathBuf {
 }
 
 /// The fit report page.
-pub fn fit_report_html(model: &Model, train: &[Flight], validate: &[Flight]) -> Result<String> {
+pub fn fit_report_html(model: &ModelFile, train: &[Flight], validate: &[Flight]) -> Result<String> {
     let train_stats = residuals(model, train)?;
     let validate_stats = residuals(model, validate)?;
     let warnings = warnings(model, &train_stats, &validate_stats);
@@ -429,7 +429,7 @@ pub fn fit_report_html(model: &Model, train: &[Flight], validate: &[Flight]) -> 
 
 /// Writes the fit report beside `model_path` and returns its path.
 pub fn write_fit_report(
-    model: &Model,
+    model: &ModelFile,
     model_path: &Path,
     train: &[Flight],
     validate: &[Flight],

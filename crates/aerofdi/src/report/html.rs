@@ -14,7 +14,7 @@ use super::findings::{self, FIP_LEVEL, Holds};
 use super::{esc, figures, file_stem, fit_report, inline, summary_table};
 use crate::error::{Error, Result};
 use crate::evaluate::Evaluation;
-use crate::model::Model;
+use crate::model::ModelFile;
 
 fn fmt_opt(v: Option<f64>, digits: usize, unit: &str) -> String {
     match v {
@@ -32,7 +32,7 @@ const FIGURE_KINDS: [(&str, &str); 4] = [
 ];
 
 /// All figures of the report, `(file name, SVG)`.
-pub fn figures(ev: &Evaluation, model: &Model) -> Result<Vec<(String, String)>> {
+pub fn figures(ev: &Evaluation, model: &ModelFile) -> Result<Vec<(String, String)>> {
     let mut out = vec![
         (
             "rmse-vs-regressors.svg".to_string(),
@@ -72,14 +72,14 @@ pub struct ReportOptions {
 }
 
 /// Writes the CSV files, the SVG figures and `report.html` into `dir`; returns the paths.
-pub fn write_report(ev: &Evaluation, model: &Model, dir: &Path) -> Result<Vec<PathBuf>> {
+pub fn write_report(ev: &Evaluation, model: &ModelFile, dir: &Path) -> Result<Vec<PathBuf>> {
     write_report_with(ev, model, dir, ReportOptions::default())
 }
 
 /// [`write_report`] with `options`.
 pub fn write_report_with(
     ev: &Evaluation,
-    model: &Model,
+    model: &ModelFile,
     dir: &Path,
     options: ReportOptions,
 ) -> Result<Vec<PathBuf>> {
@@ -156,7 +156,7 @@ dl.prov dt{font-weight:bold}dl.prov dd{margin:0}ul.att li,ul.paper li{margin:2px
 /// The report page; `figs` from [`figures()`], `csv` the names of the CSV files beside it.
 pub fn report_html(
     ev: &Evaluation,
-    model: &Model,
+    model: &ModelFile,
     figs: &[(String, String)],
     csv: &[String],
 ) -> String {
@@ -255,7 +255,7 @@ fn paper_list(h: &mut String, paper: &[findings::PaperFinding]) {
     h.push_str("</ul>\n");
 }
 
-fn provenance(h: &mut String, ev: &Evaluation, model: &Model, csv: &[String]) {
+fn provenance(h: &mut String, ev: &Evaluation, model: &ModelFile, csv: &[String]) {
     let s = &ev.settings;
     let rule = model
         .sample_rule
@@ -410,7 +410,7 @@ fn figure_grid(h: &mut String, ev: &Evaluation, figs: &[(String, String)]) {
     }
 }
 
-fn model_summary(h: &mut String, model: &Model, figs: &[(String, String)]) {
+fn model_summary(h: &mut String, model: &ModelFile, figs: &[(String, String)]) {
     h.push_str("<h2 id=\"model\">Model</h2>\n");
     fit_report::tables_3_4(h, model);
     h.push_str("<div class=\"grid2\">\n");
@@ -476,14 +476,14 @@ fn tables(h: &mut String, ev: &Evaluation) {
     h.push_str("</table>\n");
 }
 
-fn table1(h: &mut String, ev: &Evaluation, model: &Model) {
+fn table1(h: &mut String, ev: &Evaluation, model: &ModelFile) {
     let (n, m) = (model.n_x(), model.n_u());
     let _ = writeln!(
         h,
         "<h2 id=\"table1\">Computational cost (Table 1, measured)</h2>\n<p>n = {n} sensors, m = \
          {m} inputs. This implementation is O(n² + nm) per sample for all four methods (Maha-Pr \
          uses the precomputed S_r⁻¹w̄_j, see docs/method.md in the aerofdi repository). Storage in f64 values: the prepared model \
-         (aerofdi-core <code>Model::storage_len</code>) and the per-sample state (the residual \
+         (aerofdi-core <code>ModelFile::storage_len</code>) and the per-sample state (the residual \
          frame <code>Frame::len</code>, the errors and the bank's log-odds). Time: load of one raw \
          sample + isolation + bank update by the core, best of three passes over the evaluation \
          samples, on the machine that wrote this report.</p>\n\

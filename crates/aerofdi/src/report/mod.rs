@@ -13,7 +13,7 @@ mod summary_table;
 
 use std::fmt::Write;
 
-use crate::model::{Model, SizeRule};
+use crate::model::{ModelFile, SizeRule};
 
 /// Escapes text for HTML.
 pub(crate) fn esc(s: &str) -> String {
@@ -62,7 +62,7 @@ pub(crate) fn file_list(records: &[crate::model::FileRecord]) -> String {
 }
 
 /// XXH64 (seed 0) of the model's JSON, in hex: names the model a report was made with.
-pub fn model_hash(model: &Model) -> String {
+pub fn model_hash(model: &ModelFile) -> String {
     match model.to_json() {
         Ok(json) => format!("{:016x}", twox_hash::XxHash64::oneshot(0, json.as_bytes())),
         Err(_) => "unavailable (the model does not serialise)".to_string(),
@@ -71,7 +71,7 @@ pub fn model_hash(model: &Model) -> String {
 
 /// The fit summary as plain text: selected regressors per sensor in entering order (Table 3),
 /// their count (Table 4) and train/validation RMSE per sensor (Fig. 3).
-pub fn fit_tables(model: &Model) -> String {
+pub fn fit_tables(model: &ModelFile) -> String {
     let mut out = String::new();
     let rule = match model.size_rule {
         SizeRule::MinimumValidationRmse => {

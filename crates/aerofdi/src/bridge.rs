@@ -1,4 +1,4 @@
-//! The bridge from a [`Model`] file to the `no_std` core: flat buffers the core borrows, and the
+//! The bridge from a [`ModelFile`] to the `no_std` core: flat buffers the core borrows, and the
 //! monitor settings the model records.
 
 use aerofdi_core::{
@@ -8,7 +8,7 @@ use aerofdi_core::{
 use crate::config::{DetectionConfig, DetectionStatistic};
 
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// A model's matrices as the row-major slices [`ModelView`] borrows.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,7 +78,7 @@ impl Timing {
 
 impl ModelBuffers {
     /// Copies what the core needs out of `model` (W = I − W_x is formed here).
-    pub fn new(model: &Model) -> ModelBuffers {
+    pub fn new(model: &ModelFile) -> ModelBuffers {
         let n = model.n_x();
         ModelBuffers {
             n,
@@ -88,9 +88,9 @@ impl ModelBuffers {
             mean_u: model.inputs.iter().map(|s| s.mean).collect(),
             std_u: model.inputs.iter().map(|s| s.std).collect(),
             w: model.w(),
-            wu: Model::flat(&model.wu),
-            s_r: Model::flat(&model.residual_covariance),
-            w_t: Model::flat(&model.transform),
+            wu: ModelFile::flat(&model.wu),
+            s_r: ModelFile::flat(&model.residual_covariance),
+            w_t: ModelFile::flat(&model.transform),
             mean_distance_maha_pr: model.calibration.mean_distance_maha_pr.clone(),
             mean_distance_maha_tr: model.calibration.mean_distance_maha_tr.clone(),
             direction_thresholds: model.detection.direction_thresholds.clone(),
@@ -182,14 +182,14 @@ impl ModelBuffers {
         vec![0.0; Monitor::storage_len(self.n, self.m)]
     }
 
-    /// A buffer of the length a prepared [`aerofdi_core::Model`] needs.
+    /// A buffer of the length a prepared [`aerofdi_core::PreparedModel`] needs.
     pub fn model_storage(&self) -> Vec<f64> {
-        vec![0.0; aerofdi_core::Model::storage_len(self.n, self.m)]
+        vec![0.0; aerofdi_core::PreparedModel::storage_len(self.n, self.m)]
     }
 
     /// A prepared core model in `storage` (from [`ModelBuffers::model_storage`]).
-    pub fn prepare<'s>(&self, storage: &'s mut [f64]) -> Result<aerofdi_core::Model<'s>> {
-        aerofdi_core::Model::new(&self.view(), storage).map_err(core_error)
+    pub fn prepare<'s>(&self, storage: &'s mut [f64]) -> Result<aerofdi_core::PreparedModel<'s>> {
+        aerofdi_core::PreparedModel::new(&self.view(), storage).map_err(core_error)
     }
 
     /// A monitor in `storage` (from [`ModelBuffers::monitor_storage`]).
@@ -209,7 +209,7 @@ impl ModelBuffers {
     }
 }
 
-/// A core error on a model that passed [`Model::check`] means the model file is inconsistent
+/// A core error on a model that passed [`ModelFile::check`] means the model file is inconsistent
 /// (e.g. W_t does not whiten S_r); `path` names the model file.
 pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
     move |source| Error::Core {

@@ -10,7 +10,7 @@
 //!
 //! So [`Projections::push`] computes `p⁰`, `t⁰`, `c⁰`, `r₀` and three norms once per sample
 //! (O(n²)), and [`Projector::isolate`] decides one `(i, a)` for all four methods in O(n), with the
-//! same decision rules as `aerofdi_core::Model::isolate` (ties to the lowest index; `None` when
+//! same decision rules as `aerofdi_core::PreparedModel::isolate` (ties to the lowest index; `None` when
 //! `‖r‖² = 0` or `‖ρ‖² = 0`): Maha-Pr is `argmin_j q_j − 2|c_j|/‖r‖` (the core's `e_j²` minus a
 //! term common to all `j`), RBE-Pr `argmax_j |p_j|`, Maha-Tr and RBE-Tr `argmax_j |t_j|`.
 //! [`Projector::score`], the campaign's kernel, evaluates the same expressions for all the
@@ -28,7 +28,7 @@ use multiversion::multiversion;
 use nalgebra::DMatrix;
 
 use crate::error::{Error, Result};
-use crate::model::Model;
+use crate::model::ModelFile;
 
 /// The fault directions and their cross-products, precomputed from a model (O(n³), once).
 #[derive(Debug, Clone)]
@@ -90,15 +90,15 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 impl Projector {
     /// From a model file: `W = I − W_x`, `S_r`, `W_t` and σ_x.
-    pub fn new(model: &Model) -> Result<Projector> {
+    pub fn new(model: &ModelFile) -> Result<Projector> {
         let n = model.n_x();
         let w = model.w();
         let std_x: Vec<f64> = model.sensors.iter().map(|s| s.std).collect();
         Projector::from_matrices(
             n,
             &w,
-            &Model::flat(&model.residual_covariance),
-            &Model::flat(&model.transform),
+            &ModelFile::flat(&model.residual_covariance),
+            &ModelFile::flat(&model.transform),
             &std_x,
         )
     }
