@@ -399,7 +399,10 @@ impl PyFitting {
     fn new(config: &str, config_json: bool) -> PyResult<PyFitting> {
         let config = read_config(config, config_json).map_err(py_err)?;
         Ok(PyFitting {
-            fitting: Fitting::new(config),
+            fitting: aerofdi::FitParams::new(config)
+                .check()
+                .map_err(py_err)?
+                .fitting(),
         })
     }
 

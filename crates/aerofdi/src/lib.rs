@@ -29,5 +29,5 @@ pub use aerofdi_core::Method;
 pub use config::Config;
 pub use data::Flight;
 pub use error::{Error, Result};
-pub use identify::fit;
+pub use identify::{FitParams, fit};
 pub use model::ModelFile;

@@ -186,7 +186,12 @@ fn the_same_flights_give_the_same_model_bytes() {
 /// flight summary through JSON, the flights of a step mapped in reverse order.
 fn fit_by_stages(config: &Config, train: &[Flight], validate: &[Flight]) -> ModelFile {
     use aerofdi::identify::{Fitting, FlightSummary, Role};
-    let mut state = Fitting::new(config.clone()).to_json().unwrap();
+    let mut state = aerofdi::FitParams::new(config.clone())
+        .check()
+        .unwrap()
+        .fitting()
+        .to_json()
+        .unwrap();
     loop {
         let fitting = Fitting::from_json(&state).unwrap();
         let Some(step) = fitting.step() else {
@@ -266,7 +271,7 @@ fn a_staged_fit_refuses_summaries_of_other_flights_or_steps() {
     use aerofdi::identify::{Fitting, Role};
     let train = [flight(300, 21), flight(300, 22)];
     let message = |r: aerofdi::Result<Fitting>| r.unwrap_err().to_string();
-    let fitting = Fitting::new(config());
+    let fitting = aerofdi::FitParams::new(config()).check().unwrap().fitting();
     assert!(message(fitting.clone().reduce(&[], &[])).contains("no training flight"));
     let extent: Vec<_> = train
         .iter()
@@ -292,10 +297,93 @@ fn a_staged_fit_refuses_summaries_of_other_flights_or_steps() {
         .to_string();
     assert!(m.contains("not a fit state"), "{m}");
     assert!(
-        Fitting::new(config())
+        aerofdi::FitParams::new(config())
+            .check()
+            .unwrap()
+            .fitting()
             .into_model()
             .unwrap_err()
             .to_string()
             .contains("step extent is next")
+    );
+}
+
+#[test]
+fn fit_params_check_a_configuration_built_in_code_before_any_flight() {
+    use aerofdi::FitParams;
+    use aerofdi::config::{BayesConfig, StepwiseConfig};
+    use aerofdi::error::{Allowed, ConfigErrorKind};
+    let bayes = BayesConfig {
+        threshold: 1.5,
+        ..config().bayes
+    };
+    let e = FitParams::new(config())
+        .bayes(bayes.clone())
+        .check()
+        .unwrap_err();
+    assert!(
+        matches!(&e, aerofdi::Error::Config { path: None, key, kind: ConfigErrorKind::OutOfRange { value, allowed: Allowed::UnitInterval } } if key == "bayes.threshold" && *value == 1.5),
+        "{e:?}"
+    );
+    // `fit` takes the same path, so a bad configuration in memory fails before the flights
+    // are looked at (here there are none).
+    let mut bad = config();
+    bad.bayes = bayes;
+    assert!(matches!(
+        aerofdi::fit(&bad, &[], &[]).unwrap_err().config_kind(),
+        Some(ConfigErrorKind::OutOfRange { .. })
+    ));
+    let stepwise = StepwiseConfig {
+        max_steps: 0,
+        ..StepwiseConfig::default()
+    };
+    let e = FitParams::new(config())
+        .stepwise(stepwise)
+        .check()
+        .unwrap_err();
+    assert_eq!(e.config_kind(), Some(&ConfigErrorKind::Zero), "{e}");
+}
+
+#[test]
+fn fit_params_with_a_section_replaced_fit_the_configuration_with_that_section() {
+    use aerofdi::FitParams;
+    use aerofdi::config::StepwiseConfig;
+    let stepwise = StepwiseConfig {
+        p_enter: 0.01,
+        p_remove: 0.02,
+        max_steps: 3,
+    };
+    let mut edited = config();
+    edited.stepwise = stepwise.clone();
+    let (train, validate) = ([flight(800, 6)], [flight(800, 7)]);
+    let by_params = FitParams::new(config())
+        .stepwise(stepwise)
+        .check()
+        .unwrap()
+        .fit(&train, &validate)
+        .unwrap();
+    let by_config = aerofdi::fit(&edited, &train, &validate).unwrap();
+    assert_eq!(by_params.to_json().unwrap(), by_config.to_json().unwrap());
+    assert_eq!(by_params.stepwise.max_steps, 3);
+    // The model is complete: every threshold is calibrated (finite and positive).
+    assert!(
+        by_params
+            .detection
+            .direction_thresholds
+            .iter()
+            .all(|h| h.is_finite() && *h > 0.0)
+    );
+}
+
+#[test]
+fn a_fit_state_with_an_invalid_configuration_is_refused() {
+    let fitting = aerofdi::FitParams::new(config()).check().unwrap().fitting();
+    let text = fitting.to_json().unwrap();
+    let mut state: serde_json::Value = serde_json::from_str(&text).unwrap();
+    state["config"]["bayes"]["threshold"] = serde_json::json!(7.0);
+    let e = aerofdi::identify::Fitting::from_json(&state.to_string()).unwrap_err();
+    assert!(
+        matches!(&e, aerofdi::Error::Config { key, .. } if key == "bayes.threshold"),
+        "a fit state's configuration is checked: {e}"
     );
 }

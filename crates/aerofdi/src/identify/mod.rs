@@ -6,27 +6,25 @@
 //! processes and give the same model.
 
 mod calibrate;
-pub mod least_squares;
+mod least_squares;
 mod models;
+mod params;
 mod residuals;
 pub mod stages;
 mod standardize;
-pub mod stepwise;
-pub mod transform;
+mod stepwise;
+mod transform;
 
-pub use self::calibrate::{FaultFree, TRAINING, VALIDATION};
-pub use self::models::SensorModels;
-pub use self::residuals::ResidualSums;
-pub use self::stages::{Fitting, FlightSummary, Role, Step, Summary};
-pub use self::standardize::{Extent, Gram, Moments, Standardization};
+pub use self::params::{FitParams, ValidFitParams};
+pub use self::stages::{Fitting, FlightSummary, Role, Step};
 use crate::config::Config;
 use crate::data::Flight;
 use crate::error::Result;
 use crate::model::ModelFile;
 
 /// Fits the model of `config`'s sensors on the `train` flights, choosing each model's size on
-/// the `validate` flights (or keeping the stepwise result when there are none): the steps of
-/// [`stages`] in this process.
+/// the `validate` flights: `FitParams::new(config.clone()).check()?.fit(train, validate)`
+/// ([`FitParams`]).
 pub fn fit(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<ModelFile> {
-    stages::run(config, train, validate)
+    FitParams::new(config.clone()).check()?.fit(train, validate)
 }

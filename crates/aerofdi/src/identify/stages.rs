@@ -6,18 +6,18 @@
 //!
 //! | step | per flight ([`Fitting::map`]) | reduction ([`Fitting::reduce`]) |
 //! |---|---|---|
-//! | [`Step::Extent`] | largest \|value\| per signal ([`Extent`]) | maximum → power-of-two scales |
-//! | [`Step::Moments`] | count, mean, M2 per scaled signal ([`Moments`]) | Chan's pairwise combination → z-score of eq 44 |
-//! | [`Step::Gram`] | Σ z zᵀ of training and of validation flights ([`Gram`]) | sum → stepwise selection, sizing by validation RMSE ([`SensorModels`]) |
-//! | [`Step::Residuals`] | count, Σ r, Σ r rᵀ ([`ResidualSums`]) | sum → S_r (eq 24), W_t (eq 28–31), RMSE (eq 47) |
-//! | [`Step::FaultFree`] | the monitor's fault-free distances and series ([`FaultFree`]) | mean distances (§5.2.1), thresholds at a common exceedance level |
+//! | [`Step::Extent`] | largest \|value\| per signal (`Extent`) | maximum → power-of-two scales |
+//! | [`Step::Moments`] | count, mean, M2 per scaled signal (`Moments`) | Chan's pairwise combination → z-score of eq 44 |
+//! | [`Step::Gram`] | Σ z zᵀ of training and of validation flights (`Gram`) | sum → stepwise selection, sizing by validation RMSE (`SensorModels`) |
+//! | [`Step::Residuals`] | count, Σ r, Σ r rᵀ (`ResidualSums`) | sum → S_r (eq 24), W_t (eq 28–31), RMSE (eq 47) |
+//! | [`Step::FaultFree`] | the monitor's fault-free distances and series (`FaultFree`) | mean distances (§5.2.1), thresholds at a common exceedance level |
 //! | [`Step::FalseAlarms`] | the calibrated monitor's alarms ([`FalseAlarmRecord`]) | the model's calibration records |
 //!
 //! Only the first two steps read the training flights alone; the others read the validation
 //! flights too. Every reduction adds in flight order (training flights, then validation
 //! flights), so the result does not depend on which process summarised which flight. The
 //! client's memory is that of the summaries: a few p × p matrices per flight, except for the
-//! fault-free series of [`FaultFree`] (8 bytes per usable sample and series).
+//! fault-free series of `FaultFree` (8 bytes per usable sample and series).
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -74,7 +74,7 @@ pub enum Role {
 /// What one flight contributes to one step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
-pub enum Summary {
+pub(crate) enum Summary {
     Extent(Extent),
     Moments(Moments),
     Gram(Gram),
@@ -100,11 +100,17 @@ impl Summary {
 /// reduction against the flights of the earlier steps).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FlightSummary {
+    /// The flight it was computed on.
     pub file: FileRecord,
-    pub summary: Summary,
+    pub(crate) summary: Summary,
 }
 
 impl FlightSummary {
+    /// The step it belongs to.
+    pub fn step(&self) -> Step {
+        self.summary.step()
+    }
+
     /// The summary as JSON text (exact: floats round-trip).
     pub fn to_json(&self) -> Result<String> {
         to_json(self, "a flight summary")
@@ -153,8 +159,9 @@ enum Stage {
 }
 
 impl Fitting {
-    /// A fit of `config`'s sensors, before its first step.
-    pub fn new(config: Config) -> Fitting {
+    /// A fit of `config`'s sensors (checked: [`super::ValidFitParams::fitting`]), before its
+    /// first step.
+    pub(super) fn new(config: Config) -> Fitting {
         Fitting {
             config,
             training_files: Vec::new(),
@@ -367,14 +374,19 @@ impl Fitting {
 
     /// A state from [`Fitting::to_json`]'s text.
     pub fn from_json(text: &str) -> Result<Fitting> {
-        from_json(text, "a fit state")
+        let fitting: Fitting = from_json(text, "a fit state")?;
+        fitting.config.validate()?;
+        Ok(fitting)
     }
 }
 
 /// Runs every step on flights in this process: each flight of a step in parallel, the
 /// reduction in flight order.
-pub fn run(config: &Config, train: &[Flight], validate: &[Flight]) -> Result<ModelFile> {
-    let mut fitting = Fitting::new(config.clone());
+pub(super) fn run(
+    mut fitting: Fitting,
+    train: &[Flight],
+    validate: &[Flight],
+) -> Result<ModelFile> {
     for f in train.iter().chain(validate) {
         fitting.check_flight(f)?;
     }

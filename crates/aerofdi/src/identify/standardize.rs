@@ -20,7 +20,10 @@ impl Standardization {
     /// Pooled statistics over the used rows of all `flights`; `names` name sensors then inputs:
     /// the reduction of their [`Extent`]s, then of their [`Moments`].
     ///
-    /// Fails on a constant signal (σ = 0), which cannot be z-scored, naming it.
+    /// Fails on a constant signal (σ = 0), which cannot be z-scored, naming it. (The fit runs
+    /// these reductions step by step, in `stages`; this is their one-process form for the
+    /// tests.)
+    #[cfg(test)]
     pub fn pooled(flights: &[Flight], names: &[String]) -> Result<Standardization> {
         let p = names.len();
         let mut extent = Extent::empty(p);
@@ -215,7 +218,9 @@ impl Gram {
         }
     }
 
-    /// Gram matrix of the z-scored used rows of `flights`: the sum of their [`Gram::of_flight`].
+    /// Gram matrix of the z-scored used rows of `flights`: the sum of their [`Gram::of_flight`]
+    /// (in one process, for the tests).
+    #[cfg(test)]
     pub fn of(flights: &[Flight], standard: &Standardization) -> Gram {
         let mut gram = Gram::empty(standard.mean.len());
         for f in flights {
