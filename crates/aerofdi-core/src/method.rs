@@ -84,6 +84,32 @@ impl fmt::Display for Method {
     }
 }
 
+/// A method is written as its name ([`Method::as_str`]) and read back by it.
+#[cfg(feature = "serde")]
+impl serde::Serialize for Method {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(self.as_str())
+    }
+}
+
+#[cfg(feature = "serde")]
+impl<'de> serde::Deserialize<'de> for Method {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Method, D::Error> {
+        struct Name;
+        impl serde::de::Visitor<'_> for Name {
+            type Value = Method;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a method: maha-pr, maha-tr, rbe-pr or rbe-tr")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Method, E> {
+                v.parse()
+                    .map_err(|_| E::invalid_value(serde::de::Unexpected::Str(v), &self))
+            }
+        }
+        d.deserialize_str(Name)
+    }
+}
+
 impl FromStr for Method {
     type Err = Error;
 

@@ -16,7 +16,7 @@ use crate::evaluate::{Evaluation, Settings, evaluate};
 use crate::model::ModelFile;
 
 /// The flights of one fold, as indices into the flight list.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize)]
 pub struct FoldPlan {
     pub test: usize,
     pub train: Vec<usize>,
@@ -56,7 +56,7 @@ pub fn plan(count: usize, validate_count: usize) -> Result<Vec<FoldPlan>> {
 }
 
 /// One fold's model and results.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct Fold {
     pub plan: FoldPlan,
     pub test: PathBuf,
@@ -96,7 +96,7 @@ pub fn crossval(
 }
 
 /// One row of `crossval.csv`: a fold, a method and a faulty sensor.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Row {
     pub fold: usize,
     pub test_flight: PathBuf,

@@ -6,22 +6,6 @@
 use crate::error::{Error, Result};
 use crate::evaluate::Evaluation;
 
-/// Serde of the core's [`aerofdi_core::Method`] by its name (`rbe-tr`, …).
-pub(crate) mod method_serde {
-    use aerofdi_core::Method;
-    use serde::{Deserialize, Deserializer, Serializer};
-
-    pub fn serialize<S: Serializer>(method: &Method, s: S) -> Result<S::Ok, S::Error> {
-        s.serialize_str(method.as_str())
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Method, D::Error> {
-        let name = String::deserialize(d)?;
-        name.parse()
-            .map_err(|_| serde::de::Error::custom(format!("`{name}` is not a method")))
-    }
-}
-
 /// An evaluation as JSON text (non-finite numbers are written as `null` and not read back:
 /// a campaign's results are finite).
 pub fn to_json(evaluation: &Evaluation) -> Result<String> {

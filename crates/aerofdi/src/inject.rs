@@ -15,7 +15,8 @@ use crate::data::Header;
 use crate::error::{DataErrorKind, Error, Result, Row};
 
 /// The fault's shape in time, from the onset T on.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Shape {
     /// x + A for t ≥ T (eq 9).
     Step { amplitude: f64 },
@@ -34,7 +35,7 @@ pub enum Shape {
 }
 
 /// Where and when a fault is injected.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct FaultSpec {
     /// The faulty sensor's column.
     pub sensor: String,
@@ -90,7 +91,7 @@ impl FaultSpec {
 }
 
 /// What an injection changed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Injected {
     /// Rows whose value changed or were held (missing cells are not counted).
     pub faulty_rows: usize,

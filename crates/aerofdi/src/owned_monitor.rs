@@ -14,7 +14,8 @@ use crate::error::{DataErrorKind, Error, Result, Row};
 use crate::model::ModelFile;
 
 /// What happened on a row.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum EventKind {
     /// The detector started the bank.
     Detected,
@@ -36,7 +37,7 @@ impl EventKind {
 }
 
 /// One event of the monitor.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct MonitorEvent {
     /// Time of the row, seconds.
     pub time: f64,

@@ -36,7 +36,7 @@ pub enum Output {
 }
 
 /// A declaration, as the summary reports it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Declaration {
     pub time: f64,
     pub sensor: String,
@@ -47,14 +47,14 @@ pub struct Declaration {
 }
 
 /// A declaration that ended.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Clear {
     pub time: f64,
     pub sensor: String,
 }
 
 /// Counts over a whole stream.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct StreamSummary {
     pub rows: usize,
     pub used: usize,

@@ -673,3 +673,34 @@ fn the_campaign_kernel_counts_exactly_what_isolate_decides() {
         "some amplitudes are neither always nor never isolated"
     );
 }
+
+#[test]
+fn methods_are_written_and_read_by_name() {
+    let text = serde_json::to_string(&aerofdi::Method::ALL).unwrap();
+    assert_eq!(text, r#"["maha-pr","maha-tr","rbe-pr","rbe-tr"]"#);
+    let back: Vec<aerofdi::Method> = serde_json::from_str(&text).unwrap();
+    assert_eq!(back, aerofdi::Method::ALL);
+    let e = serde_json::from_str::<aerofdi::Method>(r#""fast""#).unwrap_err();
+    assert!(
+        e.to_string().contains("maha-pr, maha-tr, rbe-pr or rbe-tr"),
+        "{e}"
+    );
+}
+
+#[test]
+fn results_serialise_for_callers_that_keep_them() {
+    let model = model();
+    let ev = evaluate::evaluate(&model, &[flight(600, 9)], &settings(), &|_| {}).unwrap();
+    let text = serde_json::to_string(&ev).unwrap();
+    let back: evaluate::Evaluation = serde_json::from_str(&text).unwrap();
+    assert_eq!(back.offline, ev.offline);
+    let findings = aerofdi::report::findings::summary(&ev);
+    let json = serde_json::to_value(&findings).unwrap();
+    assert_eq!(json["rows"].as_array().map(Vec::len), Some(ev.faults.len()));
+    assert_eq!(
+        json["rows"][0]["best"][0]
+            .as_str()
+            .map(|m| m.parse::<Method>().is_ok()),
+        Some(true)
+    );
+}

@@ -9,7 +9,7 @@ use aerofdi_core::{BeliefBank, Frame, Method};
 use super::offline;
 use super::online::{FlightResiduals, Runner};
 use super::projection::Projector;
-use super::{Evaluation, FlightSummary, Settings, Timings, endtoend, faults};
+use super::{EvaluatedFlight, Evaluation, Settings, Timings, endtoend, faults};
 use crate::bridge::{ModelBuffers, Segments, core_error};
 use crate::data::Flight;
 use crate::error::{Error, Result};
@@ -140,9 +140,9 @@ pub fn evaluate(
 
     let w = model.w();
     let runner = Runner::new(core, model, &w);
-    let mut summaries: Vec<FlightSummary> = flights
+    let mut summaries: Vec<EvaluatedFlight> = flights
         .iter()
-        .map(|f| FlightSummary {
+        .map(|f| EvaluatedFlight {
             path: f.path.clone(),
             rows: f.rows(),
             used_rows: f.used_rows(),

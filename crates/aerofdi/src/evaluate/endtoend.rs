@@ -22,7 +22,6 @@ use crate::error::{Error, Result};
 /// One point of the end-to-end curves.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EndToEndPoint {
-    #[serde(with = "crate::fleet::method_serde")]
     pub method: Method,
     pub sensor: usize,
     /// Fault amplitude `A`, in the sensor's unit.
@@ -80,7 +79,6 @@ impl EndToEndPoint {
 /// The monitor's false alarms on the fault-free evaluation flights, for one method.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct FalseAlarms {
-    #[serde(with = "crate::fleet::method_serde")]
     pub method: Method,
     /// Used flight time, hours.
     pub flight_hours: f64,

@@ -36,7 +36,7 @@ use crate::model::ModelFile;
 
 /// An evaluation flight.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct FlightSummary {
+pub struct EvaluatedFlight {
     pub path: PathBuf,
     pub rows: usize,
     pub used_rows: usize,
@@ -65,7 +65,7 @@ pub struct Timings {
 pub struct Evaluation {
     pub settings: Settings,
     pub faults: Vec<FaultySensor>,
-    pub flights: Vec<FlightSummary>,
+    pub flights: Vec<EvaluatedFlight>,
     /// Observation window in samples.
     pub window_samples: usize,
     /// Sample time, seconds.

@@ -19,7 +19,6 @@ pub const CHUNK: usize = 2048;
 /// One point of the FIP and RFRE curves.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OfflinePoint {
-    #[serde(with = "crate::fleet::method_serde")]
     pub method: Method,
     /// Sensor index in model order.
     pub sensor: usize,

@@ -101,7 +101,6 @@ impl FlightResiduals {
 /// One point of the delay curves.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OnlinePoint {
-    #[serde(with = "crate::fleet::method_serde")]
     pub method: Method,
     pub sensor: usize,
     /// Fault amplitude `A`, in the sensor's unit.
@@ -144,7 +143,6 @@ fn percent(k: usize, n: usize) -> f64 {
 /// The faulty sensor's belief after each sample of one window (Fig. 10–12).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trace {
-    #[serde(with = "crate::fleet::method_serde")]
     pub method: Method,
     pub sensor: usize,
     pub amplitude: f64,

@@ -24,7 +24,6 @@ pub struct Settings {
     /// false alarms (and the traces).
     pub online: bool,
     /// Method of the belief traces (Fig. 10–12: RBE-Pr).
-    #[serde(with = "crate::fleet::method_serde")]
     pub trace_method: Method,
     /// Measure times (Table 1 and the campaign); the outputs are then no longer reproducible.
     pub measure_time: bool,

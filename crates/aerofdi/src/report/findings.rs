@@ -20,7 +20,7 @@ pub const NO_MODEL_RMSE: f64 = 0.9;
 pub const PAPER_DELAY_S: f64 = 4.0;
 
 /// One cell of the summary table: a faulty sensor and a method.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Cell {
     /// FIP at `−A_M` and `+A_M`, percent.
     pub fip_at_max: (f64, f64),
@@ -41,7 +41,7 @@ impl Cell {
 }
 
 /// A row of the summary table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct SensorRow {
     pub sensor: usize,
     pub name: String,
@@ -54,7 +54,7 @@ pub struct SensorRow {
 }
 
 /// The first screen's table.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Summary {
     pub rows: Vec<SensorRow>,
     /// False declarations per flight hour on the clean flights, per method; `None`: not run.
@@ -62,14 +62,14 @@ pub struct Summary {
 }
 
 /// A sensor that needs attention, with the number that shows it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Attention {
     pub sensor: String,
     pub message: String,
 }
 
 /// Whether a finding of the paper holds on the evaluated data.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 pub enum Holds {
     Yes,
     Partly,
@@ -90,7 +90,7 @@ impl Holds {
 }
 
 /// One of the paper's findings checked on the data.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct PaperFinding {
     /// `a`–`d`.
     pub key: char,

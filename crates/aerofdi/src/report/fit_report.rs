@@ -27,7 +27,7 @@ pub const SPREAD_WARNING_RATIO: f64 = 1.5;
 
 /// Mean and standard deviation of a sensor's fault-free residual on a set of flights, in the
 /// sensor's unit, with the values themselves for the histogram.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct ResidualStats {
     pub count: usize,
     pub mean: f64,
@@ -85,7 +85,7 @@ pub fn residuals(model: &ModelFile, flights: &[Flight]) -> Result<Vec<ResidualSt
 }
 
 /// A warning of the fit report.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Warning {
     pub sensor: Option<String>,
     pub message: String,
