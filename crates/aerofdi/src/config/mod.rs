@@ -8,11 +8,14 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Allowed, ConfigErrorKind, Error, Result};
+use crate::error::{ConfigErrorKind, Error, Result};
 
 mod rule;
+mod signal;
+mod validate;
 
 pub use rule::{Comparison, Condition, RuleError, SampleRule};
+pub use signal::{DEFAULT_MAX_GAP_S, InputConfig, Resample, SensorConfig, SignalConfig, Source};
 
 /// One aircraft's configuration, as read from a TOML file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,84 +69,6 @@ pub struct DataConfig {
     pub segment_gap_s: f64,
 }
 
-/// How a signal's own samples are brought onto the common grid of a log (ULog, DataFlash).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Resample {
-    /// Straight line between the two samples around a grid time.
-    #[default]
-    Linear,
-    /// The latest sample at or before a grid time (zero-order hold).
-    Hold,
-}
-
-/// Where a signal comes from and how its raw values become the signal's unit: the keys shared by
-/// `[[sensors]]`, `[[inputs]]` and `[[signals]]`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Source {
-    /// The field in the log: a column (CSV, Parquet), `topic[:multi_id].field` (ULog),
-    /// `MSG[instance].Field` (DataFlash); the signal's name when absent.
-    pub source: Option<String>,
-    /// value = raw · scale + offset.
-    pub scale: f64,
-    pub offset: f64,
-    /// Resampling onto the grid of a log.
-    pub resample: Resample,
-    /// Grid samples farther than this (seconds) from the signal's samples are missing: for
-    /// `linear` a gap between two samples longer than this, for `hold` a sample older than this.
-    pub max_gap_s: f64,
-}
-
-impl Default for Source {
-    fn default() -> Self {
-        Source {
-            source: None,
-            scale: 1.0,
-            offset: 0.0,
-            resample: Resample::Linear,
-            max_gap_s: DEFAULT_MAX_GAP_S,
-        }
-    }
-}
-
-impl Source {
-    /// Applies `scale` and `offset`; the identity leaves the value's bits untouched.
-    pub fn convert(&self, raw: f64) -> f64 {
-        if self.scale == 1.0 && self.offset == 0.0 {
-            raw
-        } else {
-            raw * self.scale + self.offset
-        }
-    }
-
-    /// Checks the keys of the signal `name` of `table` (`sensors`, `inputs`, `signals`).
-    fn validate(&self, table: &str, name: &str) -> Result<()> {
-        let key = |field: &str| format!("{table}.{name}.{field}");
-        let out_of_range = |field: &str, value: f64, allowed: Allowed| {
-            Err(Error::config(
-                key(field),
-                ConfigErrorKind::OutOfRange { value, allowed },
-            ))
-        };
-        if !(self.scale.is_finite() && self.scale != 0.0) {
-            return out_of_range("scale", self.scale, Allowed::FiniteNonZero);
-        }
-        if !self.offset.is_finite() {
-            return out_of_range("offset", self.offset, Allowed::Finite);
-        }
-        if !(self.max_gap_s.is_finite() && self.max_gap_s > 0.0) {
-            return out_of_range("max_gap_s", self.max_gap_s, Allowed::PositiveSeconds);
-        }
-        if self.source.as_deref().is_some_and(|s| s.trim().is_empty()) {
-            return Err(Error::config(key("source"), ConfigErrorKind::EmptySource));
-        }
-        Ok(())
-    }
-}
-
-/// Default of `max_gap_s`, seconds.
-pub const DEFAULT_MAX_GAP_S: f64 = 1.0;
-
 /// Default of `data.segment_gap_s`, seconds.
 pub const DEFAULT_SEGMENT_GAP_S: f64 = 1.0;
 
@@ -153,86 +78,8 @@ fn default_segment_gap() -> f64 {
 fn is_default_segment_gap(x: &f64) -> bool {
     *x == DEFAULT_SEGMENT_GAP_S
 }
-fn one() -> f64 {
-    1.0
-}
-fn default_max_gap() -> f64 {
-    DEFAULT_MAX_GAP_S
-}
-fn is_one(x: &f64) -> bool {
-    *x == 1.0
-}
 fn is_zero(x: &f64) -> bool {
     *x == 0.0
-}
-fn is_default_max_gap(x: &f64) -> bool {
-    *x == DEFAULT_MAX_GAP_S
-}
-fn is_default<T: Default + PartialEq>(x: &T) -> bool {
-    *x == T::default()
-}
-
-/// Defines a signal table: its own keys plus the source keys shared by all signal tables
-/// (`source`, `scale`, `offset`, `resample`, `max_gap_s`; see [`Source`]). The keys are repeated in
-/// each struct rather than `#[serde(flatten)]`ed because flattening defeats `deny_unknown_fields`.
-macro_rules! signal_table {
-    ($(#[$meta:meta])* $name:ident { $($(#[$fmeta:meta])* $field:ident : $ty:ty,)* }) => {
-        $(#[$meta])*
-        #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-        #[serde(deny_unknown_fields)]
-        pub struct $name {
-            /// Signal name (and, without `source`, the column name in the flight logs).
-            pub name: String,
-            /// Unit, for tables and figures.
-            #[serde(default)]
-            pub unit: String,
-            $($(#[$fmeta])* pub $field: $ty,)*
-            /// The field in the log; the name when absent (see [`Source::source`]).
-            #[serde(default, skip_serializing_if = "Option::is_none")]
-            pub source: Option<String>,
-            #[serde(default = "one", skip_serializing_if = "is_one")]
-            pub scale: f64,
-            #[serde(default, skip_serializing_if = "is_zero")]
-            pub offset: f64,
-            #[serde(default, skip_serializing_if = "is_default")]
-            pub resample: Resample,
-            #[serde(default = "default_max_gap", skip_serializing_if = "is_default_max_gap")]
-            pub max_gap_s: f64,
-        }
-
-        impl $name {
-            /// Where the signal comes from and how it is converted.
-            pub fn source(&self) -> Source {
-                Source {
-                    source: self.source.clone(),
-                    scale: self.scale,
-                    offset: self.offset,
-                    resample: self.resample,
-                    max_gap_s: self.max_gap_s,
-                }
-            }
-        }
-    };
-}
-
-signal_table! {
-    /// `[[sensors]]`: one sensor of x.
-    SensorConfig {
-        /// The paper's A_M (§8): largest fault amplitude of campaigns, in the sensor's unit.
-        #[serde(default, skip_serializing_if = "Option::is_none")]
-        max_fault: Option<f64>,
-    }
-}
-
-signal_table! {
-    /// `[[inputs]]`: one input of u.
-    InputConfig {}
-}
-
-signal_table! {
-    /// `[[signals]]`: a signal that is read and resampled but not modelled, e.g. for the sample
-    /// rule or `convert`.
-    SignalConfig {}
 }
 
 /// `[stepwise]`: regressor selection (§7), with MATLAB `stepwisefit` defaults.
@@ -367,150 +214,6 @@ impl Config {
         Ok(config)
     }
 
-    /// Checks the values that TOML types alone cannot. The error names no file
-    /// ([`Error::in_config_file`] adds it).
-    pub fn validate(&self) -> Result<()> {
-        let out_of_range = |key: &str, value: f64, allowed: Allowed| {
-            Err(Error::config(
-                key,
-                ConfigErrorKind::OutOfRange { value, allowed },
-            ))
-        };
-        let d = &self.data;
-        if !(d.sample_time.is_finite() && d.sample_time > 0.0) {
-            return out_of_range("data.sample_time", d.sample_time, Allowed::PositiveSeconds);
-        }
-        if self.sensors.len() < 2 {
-            return Err(Error::config(
-                "sensors",
-                ConfigErrorKind::TooFewSensors {
-                    got: self.sensors.len(),
-                },
-            ));
-        }
-        for (key, v) in [
-            ("data.min_duration_s", d.min_duration_s),
-            ("data.bridge_gaps_s", d.bridge_gaps_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return out_of_range(key, v, Allowed::NonNegativeSeconds);
-            }
-        }
-        if !(d.segment_gap_s.is_finite() && d.segment_gap_s > d.sample_time) {
-            return out_of_range(
-                "data.segment_gap_s",
-                d.segment_gap_s,
-                Allowed::LongerThanSampleTime(d.sample_time),
-            );
-        }
-        let mut seen: Vec<&str> = vec![d.time_column.as_str()];
-        for (table, name, source) in self.named_sources() {
-            if name.is_empty() {
-                return Err(Error::config(table, ConfigErrorKind::EmptyName));
-            }
-            if seen.contains(&name) {
-                return Err(Error::config(
-                    table,
-                    ConfigErrorKind::DuplicateName {
-                        name: name.to_string(),
-                    },
-                ));
-            }
-            seen.push(name);
-            source.validate(table, name)?;
-        }
-        for s in &self.sensors {
-            if let Some(a) = s.max_fault
-                && !(a.is_finite() && a > 0.0)
-            {
-                return out_of_range(
-                    &format!("sensors.{}.max_fault", s.name),
-                    a,
-                    Allowed::PositiveNumber,
-                );
-            }
-        }
-        let st = &self.stepwise;
-        let p_ok = |p: f64| p > 0.0 && p < 1.0;
-        if !(p_ok(st.p_enter) && p_ok(st.p_remove) && st.p_enter < st.p_remove) {
-            return Err(Error::config(
-                "stepwise",
-                ConfigErrorKind::PValues {
-                    p_enter: st.p_enter,
-                    p_remove: st.p_remove,
-                },
-            ));
-        }
-        if st.max_steps == 0 {
-            return Err(Error::config("stepwise.max_steps", ConfigErrorKind::Zero));
-        }
-        let b = &self.bayes;
-        if !(b.threshold > 0.0 && b.threshold < 1.0) {
-            return out_of_range("bayes.threshold", b.threshold, Allowed::UnitInterval);
-        }
-        if !(b.alpha_distance.is_finite() && b.alpha_distance > 0.0) {
-            return out_of_range("bayes.alpha_distance", b.alpha_distance, Allowed::Positive);
-        }
-        let det = &self.detection;
-        if !(det.average_s.is_finite() && det.average_s > 0.0) {
-            return out_of_range(
-                "detection.average_s",
-                det.average_s,
-                Allowed::PositiveSeconds,
-            );
-        }
-        for (key, v) in [
-            ("detection.slow_average_s", det.slow_average_s),
-            ("detection.bias_time_constant_s", det.bias_time_constant_s),
-            ("detection.release_s", det.release_s),
-            ("detection.clear_s", det.clear_s),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return out_of_range(key, v, Allowed::SecondsOrOff);
-            }
-        }
-        if det.bias_time_constant_s > 0.0 && det.bias_time_constant_s < d.sample_time {
-            return out_of_range(
-                "detection.bias_time_constant_s",
-                det.bias_time_constant_s,
-                Allowed::OffOrSampleTime(d.sample_time),
-            );
-        }
-        if !(det.false_alarms_per_hour.is_finite() && det.false_alarms_per_hour >= 0.0) {
-            return out_of_range(
-                "detection.false_alarms_per_hour",
-                det.false_alarms_per_hour,
-                Allowed::NonNegative,
-            );
-        }
-        if !(det.threshold_margin.is_finite() && det.threshold_margin >= 1.0) {
-            return out_of_range(
-                "detection.threshold_margin",
-                det.threshold_margin,
-                Allowed::AtLeastOne,
-            );
-        }
-        if det.persistence_n > aerofdi_core::MAX_WINDOW {
-            return Err(Error::config(
-                "detection.persistence_n",
-                ConfigErrorKind::TooLarge {
-                    value: det.persistence_n,
-                    max: aerofdi_core::MAX_WINDOW,
-                },
-            ));
-        }
-        if det.persistence_m == 0 || det.persistence_m > det.persistence_n {
-            return Err(Error::config(
-                "detection",
-                ConfigErrorKind::Persistence {
-                    m: det.persistence_m,
-                    n: det.persistence_n,
-                },
-            ));
-        }
-        Ok(())
-    }
-
     /// Every configured signal as (table, name, source): sensors, inputs, then `[[signals]]`.
     pub fn named_sources(&self) -> Vec<(&'static str, &str, Source)> {
         let sensors = self
@@ -598,6 +301,7 @@ fn rule_error(message: &str, text: &str) -> Option<RuleError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::error::Allowed;
 
     const MINIMAL: &str = r#"
 [data]

@@ -483,7 +483,7 @@ fn table1(h: &mut String, ev: &Evaluation, model: &ModelFile) {
         "<h2 id=\"table1\">Computational cost (Table 1, measured)</h2>\n<p>n = {n} sensors, m = \
          {m} inputs. This implementation is O(n² + nm) per sample for all four methods (Maha-Pr \
          uses the precomputed S_r⁻¹w̄_j, see docs/method.md in the aerofdi repository). Storage in f64 values: the prepared model \
-         (aerofdi-core <code>ModelFile::storage_len</code>) and the per-sample state (the residual \
+         (aerofdi-core <code>PreparedModel::storage_len</code>) and the per-sample state (the residual \
          frame <code>Frame::len</code>, the errors and the bank's log-odds). Time: load of one raw \
          sample + isolation + bank update by the core, best of three passes over the evaluation \
          samples, on the machine that wrote this report.</p>\n\
