@@ -60,8 +60,8 @@ fn py_err(e: Error) -> PyErr {
         Error::Config { .. } => ConfigError::new_err(message),
         Error::Data { .. } => DataError::new_err(message),
         Error::Model { .. } | Error::Core { .. } => ModelError::new_err(message),
-        Error::Identify(_) => IdentifyError::new_err(message),
-        Error::Evaluate(_) => EvaluateError::new_err(message),
+        Error::Identify { .. } => IdentifyError::new_err(message),
+        Error::Evaluate { .. } => EvaluateError::new_err(message),
         Error::Io { .. } | Error::Output { .. } | Error::Figure { .. } => {
             OutputError::new_err(message)
         }

@@ -11,7 +11,7 @@ use aerofdi_core::Method;
 
 use crate::config::Config;
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, Result};
 use crate::evaluate::{Evaluation, Settings, evaluate};
 use crate::model::ModelFile;
 
@@ -28,17 +28,13 @@ pub struct FoldPlan {
 /// others train. At least 3 flights and one training flight per fold are needed.
 pub fn plan(count: usize, validate_count: usize) -> Result<Vec<FoldPlan>> {
     if count < 3 {
-        return Err(Error::Evaluate(format!(
-            "cross-validation needs at least 3 flights (one to test, one to train, one to \
-             validate), got {count}"
-        )));
+        return Err(Error::evaluate(EvaluateErrorKind::TooFewFlights { count }));
     }
     if validate_count + 2 > count {
-        return Err(Error::Evaluate(format!(
-            "--validate-count {validate_count} leaves no training flight: with {count} flights \
-             it can be at most {}",
-            count - 2
-        )));
+        return Err(Error::evaluate(EvaluateErrorKind::ValidateCount {
+            validate_count,
+            count,
+        }));
     }
     Ok((0..count)
         .map(|test| {

@@ -1,10 +1,18 @@
-//! The library's error type: every variant names the file, row, column or key at fault, and the
-//! configuration and data errors say what is wrong as a kind a caller can match on.
+//! The library's error type: every variant names the file, row, column or key at fault where
+//! there is one, and says what is wrong as a kind a caller can match on (the kinds of
+//! identification, campaign, model, output and figure errors are in the submodules).
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
+pub use self::evaluate::EvaluateErrorKind;
+pub use self::files::{FigureErrorKind, ModelErrorKind, OutputErrorKind};
+pub use self::identify::IdentifyErrorKind;
 pub use crate::config::RuleError;
+
+mod evaluate;
+mod files;
+mod identify;
 
 /// Everything that can go wrong in the std library, with enough context to fix the input.
 #[derive(Debug, thiserror::Error)]
@@ -34,9 +42,10 @@ pub enum Error {
         column: Option<String>,
         kind: DataErrorKind,
     },
-    /// A model file is malformed, of another format or version, or inconsistent.
-    #[error("{path}: {message}")]
-    Model { path: PathBuf, message: String },
+    /// A model file is malformed, of another format or version, or inconsistent (a model made
+    /// in memory is named `<memory>` or `<model>`).
+    #[error("{path}: {kind}")]
+    Model { path: PathBuf, kind: ModelErrorKind },
     /// The core refused the model of the file `path` (which passed its own checks): the file is
     /// inconsistent, e.g. W_t does not whiten S_r.
     #[error("{path}: the model is not usable by the core: {source}")]
@@ -45,39 +54,47 @@ pub enum Error {
         #[source]
         source: aerofdi_core::Error,
     },
-    /// The data do not allow identification (too few samples, constant or collinear signals).
-    #[error("identification: {0}")]
-    Identify(String),
+    /// The data do not allow identification (too few samples, constant or collinear signals),
+    /// or the stages of a fit were given out of order.
+    #[error("identification: {kind}")]
+    Identify { kind: IdentifyErrorKind },
     /// A fault-injection campaign cannot be run as asked (unknown sensor, no `max_fault`, no
     /// valid onset, bad setting).
-    #[error("evaluate: {0}")]
-    Evaluate(String),
+    #[error("evaluate: {kind}")]
+    Evaluate { kind: EvaluateErrorKind },
     /// An output path cannot be written as asked (it is an input, or a folder not ours).
-    #[error("{path}: {message}")]
-    Output { path: PathBuf, message: String },
+    #[error("{path}: {kind}")]
+    Output {
+        path: PathBuf,
+        kind: OutputErrorKind,
+    },
     /// A figure could not be drawn.
-    #[error("figure {path}: {message}")]
-    Figure { path: PathBuf, message: String },
+    #[error("figure {path}: {kind}")]
+    Figure {
+        path: PathBuf,
+        kind: FigureErrorKind,
+    },
 }
 
 impl Error {
     /// The same error with a path under `from` (a temporary output) named under `to` (where
     /// the output goes), so that messages name the user's path.
     pub fn relocated(mut self, from: &Path, to: &Path) -> Self {
-        let path = match &mut self {
+        let paths: Vec<&mut PathBuf> = match &mut self {
             Error::Io { path, .. }
             | Error::Data { path, .. }
             | Error::Model { path, .. }
             | Error::Core { path, .. }
             | Error::Output { path, .. }
-            | Error::Figure { path, .. } => Some(path),
-            Error::Config { path, .. } => path.as_mut(),
-            Error::Identify(_) | Error::Evaluate(_) => None,
+            | Error::Figure { path, .. } => vec![path],
+            Error::Config { path, .. } => path.as_mut().into_iter().collect(),
+            Error::Identify { kind } => kind.paths_mut(),
+            Error::Evaluate { kind } => kind.paths_mut(),
         };
-        if let Some(path) = path
-            && let Ok(rest) = path.strip_prefix(from)
-        {
-            *path = to.join(rest);
+        for path in paths {
+            if let Ok(rest) = path.strip_prefix(from) {
+                *path = to.join(rest);
+            }
         }
         self
     }
@@ -107,6 +124,46 @@ impl Error {
         }
     }
 
+    /// The kind of an identification error.
+    pub fn identify_kind(&self) -> Option<&IdentifyErrorKind> {
+        match self {
+            Error::Identify { kind } => Some(kind),
+            _ => None,
+        }
+    }
+
+    /// The kind of a campaign error.
+    pub fn evaluate_kind(&self) -> Option<&EvaluateErrorKind> {
+        match self {
+            Error::Evaluate { kind } => Some(kind),
+            _ => None,
+        }
+    }
+
+    /// The kind of a model file error.
+    pub fn model_kind(&self) -> Option<&ModelErrorKind> {
+        match self {
+            Error::Model { kind, .. } => Some(kind),
+            _ => None,
+        }
+    }
+
+    /// The kind of an output error.
+    pub fn output_kind(&self) -> Option<&OutputErrorKind> {
+        match self {
+            Error::Output { kind, .. } => Some(kind),
+            _ => None,
+        }
+    }
+
+    /// The kind of a figure error.
+    pub fn figure_kind(&self) -> Option<&FigureErrorKind> {
+        match self {
+            Error::Figure { kind, .. } => Some(kind),
+            _ => None,
+        }
+    }
+
     pub(crate) fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
@@ -119,6 +176,32 @@ impl Error {
         Error::Config {
             path: None,
             key: key.into(),
+            kind,
+        }
+    }
+
+    /// An identification error.
+    pub(crate) fn identify(kind: IdentifyErrorKind) -> Self {
+        Error::Identify { kind }
+    }
+
+    /// A campaign error.
+    pub(crate) fn evaluate(kind: EvaluateErrorKind) -> Self {
+        Error::Evaluate { kind }
+    }
+
+    /// An error of the model file `path`.
+    pub(crate) fn model(path: impl Into<PathBuf>, kind: ModelErrorKind) -> Self {
+        Error::Model {
+            path: path.into(),
+            kind,
+        }
+    }
+
+    /// An error of the output `path`.
+    pub(crate) fn output(path: impl Into<PathBuf>, kind: OutputErrorKind) -> Self {
+        Error::Output {
+            path: path.into(),
             kind,
         }
     }

@@ -17,7 +17,7 @@ use aerofdi_core::{Activation, Method, Statistic};
 use crate::bridge::{ModelBuffers, core_error_in};
 use crate::config::Comparison;
 use crate::data::Plan;
-use crate::error::{Error, Result};
+use crate::error::{Error, ModelErrorKind, OutputErrorKind, Result};
 use crate::model::ModelFile;
 
 /// The header `export` writes.
@@ -254,10 +254,7 @@ fn reading(model: &ModelFile, model_path: &Path) -> Result<String> {
         .as_ref()
         .map_or(&[][..], |rule| &rule.conditions[..]);
     if conditions.len() != plan.rule.len() {
-        return Err(Error::Model {
-            path: model_path.to_path_buf(),
-            message: "the sample rule and the configuration's `data.use_when` differ".into(),
-        });
+        return Err(Error::model(model_path, ModelErrorKind::RuleDiffers));
     }
     if !conditions.is_empty() {
         let _ = writeln!(
@@ -300,10 +297,7 @@ fn reading(model: &ModelFile, model_path: &Path) -> Result<String> {
 pub fn write_c(model: &ModelFile, model_path: &Path, dir: &Path) -> Result<Vec<PathBuf>> {
     let source = c_source(model, model_path)?;
     if dir.exists() && !dir.is_dir() {
-        return Err(Error::Output {
-            path: dir.to_path_buf(),
-            message: "is a file: `--c` names the folder for the C files".into(),
-        });
+        return Err(Error::output(dir, OutputErrorKind::CFolderIsAFile));
     }
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     for name in [HEADER_FILE, SOURCE_FILE] {
@@ -320,10 +314,13 @@ pub fn write_c(model: &ModelFile, model_path: &Path, dir: &Path) -> Result<Vec<P
 }
 
 fn not_finite(model_path: &Path, what: &str, value: f64) -> Error {
-    Error::Model {
-        path: model_path.to_path_buf(),
-        message: format!("{what} is {value}: C export needs finite numbers (or +inf thresholds)"),
-    }
+    Error::model(
+        model_path,
+        ModelErrorKind::NotFiniteForC {
+            what: what.to_string(),
+            value,
+        },
+    )
 }
 
 /// `v` as a C `double` literal that reads back to the same bits; `None` for NaN.
@@ -437,7 +434,11 @@ mod tests {
         let path = Path::new("m.json");
         assert!(c_doubles("direction_thresholds", &[1.0, f64::INFINITY], path).is_ok());
         let err = c_doubles("w", &[1.0, f64::INFINITY], path).unwrap_err();
-        assert!(err.to_string().contains("w[1]"), "{err}");
+        assert!(
+            matches!(err.model_kind(), Some(ModelErrorKind::NotFiniteForC { what, value })
+                if what == "w[1]" && *value == f64::INFINITY),
+            "{err:?}"
+        );
         assert_eq!(c_doubles("wu", &[], path).unwrap(), "");
     }
 }

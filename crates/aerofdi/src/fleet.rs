@@ -3,7 +3,9 @@
 //! so that the campaigns of a fleet are those of one [`crate::evaluate::evaluate`] on all its
 //! flights (counts exactly; sums of delays and errors up to their order of addition).
 
-use crate::error::{Error, Result};
+use std::path::PathBuf;
+
+use crate::error::{Error, EvaluateErrorKind, Result};
 use crate::evaluate::Evaluation;
 
 /// Serde of the core's [`aerofdi_core::Method`] by its name (`rbe-tr`, …).
@@ -25,14 +27,20 @@ pub(crate) mod method_serde {
 /// An evaluation as JSON text (non-finite numbers are written as `null` and not read back:
 /// a campaign's results are finite).
 pub fn to_json(evaluation: &Evaluation) -> Result<String> {
-    serde_json::to_string(evaluation)
-        .map_err(|e| Error::Evaluate(format!("an evaluation could not be serialised: {e}")))
+    serde_json::to_string(evaluation).map_err(|e| {
+        Error::evaluate(EvaluateErrorKind::NotSerialised {
+            message: e.to_string(),
+        })
+    })
 }
 
 /// An evaluation from [`to_json`]'s text.
 pub fn from_json(text: &str) -> Result<Evaluation> {
-    serde_json::from_str(text)
-        .map_err(|e| Error::Evaluate(format!("not an evaluation of this aerofdi version: {e}")))
+    serde_json::from_str(text).map_err(|e| {
+        Error::evaluate(EvaluateErrorKind::NotOfThisVersion {
+            message: e.to_string(),
+        })
+    })
 }
 
 /// The evaluation of all the flights of `parts` (each of the same model and settings, on its
@@ -44,7 +52,7 @@ pub fn merge(parts: Vec<Evaluation>) -> Result<Evaluation> {
     let mut parts = parts.into_iter();
     let mut merged = parts
         .next()
-        .ok_or_else(|| Error::Evaluate("no evaluation to merge".into()))?;
+        .ok_or_else(|| Error::evaluate(EvaluateErrorKind::NothingToMerge))?;
     merged.timings = None;
     merged.settings.measure_time = false;
     let mut used: f64 = merged.flights.iter().map(|f| f.used_rows as f64).sum();
@@ -130,19 +138,13 @@ fn check_alike(a: &Evaluation, b: &Evaluation) -> Result<()> {
     if same {
         Ok(())
     } else {
-        Err(Error::Evaluate(format!(
-            "the evaluation of {} ran another campaign (settings, sensors or amplitudes) than \
-             that of {}: only evaluations of the same model and settings merge",
-            flight_names(b),
-            flight_names(a)
-        )))
+        Err(Error::evaluate(EvaluateErrorKind::OtherCampaign {
+            flights: flight_paths(b),
+            first: flight_paths(a),
+        }))
     }
 }
 
-fn flight_names(e: &Evaluation) -> String {
-    e.flights
-        .iter()
-        .map(|f| f.path.display().to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
+fn flight_paths(e: &Evaluation) -> Vec<PathBuf> {
+    e.flights.iter().map(|f| f.path.clone()).collect()
 }

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BayesConfig, Config, SampleRule, StepwiseConfig};
-use crate::error::{Error, Result};
+use crate::error::{Error, ModelErrorKind, Result};
 
 /// Value of the `format` key.
 pub const FORMAT: &str = "aerofdi-model";
@@ -173,9 +173,13 @@ impl ModelFile {
                 s.push('\n');
                 s
             })
-            .map_err(|e| Error::Model {
-                path: PathBuf::from("<memory>"),
-                message: e.to_string(),
+            .map_err(|e| {
+                Error::model(
+                    "<memory>",
+                    ModelErrorKind::NotSerialised {
+                        message: e.to_string(),
+                    },
+                )
             })
     }
 
@@ -193,55 +197,55 @@ impl ModelFile {
 
     /// Parses and checks model JSON; `path` is used in error messages.
     pub fn from_json(text: &str, path: &Path) -> Result<ModelFile> {
-        let err = |message: String| Error::Model {
-            path: path.to_path_buf(),
-            message,
-        };
-        let value: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| err(format!("not valid JSON: {e}")))?;
+        let err = |kind: ModelErrorKind| Error::model(path, kind);
+        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            err(ModelErrorKind::NotJson {
+                message: e.to_string(),
+            })
+        })?;
         match value.get("format").and_then(|f| f.as_str()) {
             Some(FORMAT) => {}
             Some(other) => {
-                return Err(err(format!(
-                    "format is `{other}`, not `{FORMAT}`: not an aerofdi model file"
-                )));
+                return Err(err(ModelErrorKind::OtherFormat {
+                    format: other.to_string(),
+                }));
             }
             None => {
-                return Err(err(format!(
-                    "no `format` key: not an aerofdi model file (expected format `{FORMAT}`)"
-                )));
+                return Err(err(ModelErrorKind::NoFormat));
             }
         }
         match value.get("version").and_then(|v| v.as_u64()) {
             Some(v) if v == u64::from(VERSION) => {}
             Some(v) => {
-                return Err(err(format!(
-                    "model format version {v} is not supported: this aerofdi reads version {VERSION}"
-                )));
+                return Err(err(ModelErrorKind::UnsupportedVersion { version: v }));
             }
-            None => return Err(err("no numeric `version` key".into())),
+            None => return Err(err(ModelErrorKind::NoVersion)),
         }
-        let model: ModelFile = serde_json::from_str(text).map_err(|e| err(e.to_string()))?;
+        let model: ModelFile = serde_json::from_str(text).map_err(|e| {
+            err(ModelErrorKind::Schema {
+                message: e.to_string(),
+            })
+        })?;
         model.check().map_err(err)?;
         crate::bridge::ModelBuffers::new(&model)
             .check_with_core()
-            .map_err(|e| err(format!("the model is not usable by the core: {e}")))?;
+            .map_err(|source| err(ModelErrorKind::NotUsableByCore { source }))?;
         Ok(model)
     }
 
     /// Checks shapes and values that the JSON types alone cannot.
-    pub fn check(&self) -> std::result::Result<(), String> {
+    pub fn check(&self) -> std::result::Result<(), ModelErrorKind> {
         let (n, m) = (self.n_x(), self.n_u());
         if n < 2 {
-            return Err(format!("`sensors` has {n} entries; at least 2 are needed"));
+            return Err(ModelErrorKind::TooFewSensors { got: n });
         }
         for (key, signals) in [("sensors", &self.sensors), ("inputs", &self.inputs)] {
             for s in signals.iter() {
                 if !(s.mean.is_finite() && s.std.is_finite() && s.std > 0.0) {
-                    return Err(format!(
-                        "`{key}` entry `{}`: mean and std must be finite and std > 0",
-                        s.name
-                    ));
+                    return Err(ModelErrorKind::SignalScale {
+                        key,
+                        name: s.name.clone(),
+                    });
                 }
             }
         }
@@ -251,10 +255,10 @@ impl ModelFile {
         check_matrix("transform", &self.transform, n, n)?;
         for (i, row) in self.wx.iter().enumerate() {
             if row[i] != 0.0 {
-                return Err(format!(
-                    "`wx` must have a zero diagonal; wx[{i}][{i}] = {}",
-                    row[i]
-                ));
+                return Err(ModelErrorKind::NonZeroDiagonal {
+                    index: i,
+                    value: row[i],
+                });
             }
         }
         let vectors = [
@@ -271,9 +275,11 @@ impl ModelFile {
         ];
         for (key, len) in vectors {
             if len != n {
-                return Err(format!(
-                    "`{key}` has {len} entries, expected {n} (one per sensor)"
-                ));
+                return Err(ModelErrorKind::VectorLength {
+                    key,
+                    len,
+                    expected: n,
+                });
             }
         }
         let positive = self
@@ -283,27 +289,32 @@ impl ModelFile {
             .chain(&self.calibration.mean_distance_maha_tr)
             .all(|d| d.is_finite() && *d > 0.0);
         if !positive {
-            return Err("`calibration` distances must be finite and positive".into());
+            return Err(ModelErrorKind::CalibrationDistances);
         }
         let det = &self.detection;
         if !(det.threshold.is_finite() && det.threshold > 0.0) {
-            return Err("`detection.threshold` must be finite and positive".into());
+            return Err(ModelErrorKind::DetectionThreshold);
         }
         for (key, h) in [
-            ("direction_thresholds", &det.direction_thresholds),
-            ("slow_direction_thresholds", &det.slow_direction_thresholds),
+            ("detection.direction_thresholds", &det.direction_thresholds),
+            (
+                "detection.slow_direction_thresholds",
+                &det.slow_direction_thresholds,
+            ),
         ] {
             if h.len() != n {
-                return Err(format!(
-                    "`detection.{key}` has {} entries, expected {n} (one per sensor)",
-                    h.len()
-                ));
+                return Err(ModelErrorKind::VectorLength {
+                    key,
+                    len: h.len(),
+                    expected: n,
+                });
             }
             if let Some(i) = h.iter().position(|h| !(h.is_finite() && *h > 0.0)) {
-                return Err(format!(
-                    "`detection.{key}`[{i}] must be finite and positive, got {}",
-                    h[i]
-                ));
+                return Err(ModelErrorKind::DirectionThreshold {
+                    key,
+                    index: i,
+                    value: h[i],
+                });
             }
         }
         if let Some(s) = self
@@ -311,21 +322,23 @@ impl ModelFile {
             .iter()
             .find(|s| s.max_fault.is_some_and(|a| !(a.is_finite() && a > 0.0)))
         {
-            return Err(format!(
-                "`sensors` entry `{}`: max_fault must be a positive number",
-                s.name
-            ));
+            return Err(ModelErrorKind::MaxFault {
+                name: s.name.clone(),
+            });
         }
         let positive = self.eigenvalues.iter().all(|v| v.is_finite() && *v >= 0.0);
         if !positive {
-            return Err("`eigenvalues` must be finite and non-negative".into());
+            return Err(ModelErrorKind::Eigenvalues);
         }
         if !(self.sample_time.is_finite() && self.sample_time > 0.0) {
-            return Err("`sample_time` must be a positive number of seconds".into());
+            return Err(ModelErrorKind::SampleTime);
         }
         self.config
-            .validate()
-            .map_err(|e| format!("`config`: {e}"))?;
+            .check_values()
+            .map_err(|e| ModelErrorKind::Config {
+                key: e.key,
+                kind: e.kind,
+            })?;
         let d = &self.config.data;
         let names = |signals: &[Signal]| signals.iter().map(|s| s.name.clone()).collect::<Vec<_>>();
         if d.time_column != self.time_column
@@ -334,11 +347,7 @@ impl ModelFile {
             || self.config.sensor_names() != names(&self.sensors)
             || self.config.input_names() != names(&self.inputs)
         {
-            return Err(
-                "`config` disagrees with `time_column`, `sample_time`, `sample_rule`, `sensors` \
-                 or `inputs`"
-                    .into(),
-            );
+            return Err(ModelErrorKind::ConfigDisagrees);
         }
         Ok(())
     }
@@ -360,23 +369,33 @@ impl ModelFile {
 }
 
 fn check_matrix(
-    key: &str,
+    key: &'static str,
     rows: &[Vec<f64>],
     n: usize,
     m: usize,
-) -> std::result::Result<(), String> {
+) -> std::result::Result<(), ModelErrorKind> {
     if rows.len() != n {
-        return Err(format!("`{key}` has {} rows, expected {n}", rows.len()));
+        return Err(ModelErrorKind::MatrixRows {
+            key,
+            rows: rows.len(),
+            expected: n,
+        });
     }
     for (i, row) in rows.iter().enumerate() {
         if row.len() != m {
-            return Err(format!(
-                "`{key}` row {i} has {} entries, expected {m}",
-                row.len()
-            ));
+            return Err(ModelErrorKind::MatrixRowLength {
+                key,
+                row: i,
+                len: row.len(),
+                expected: m,
+            });
         }
         if let Some(j) = row.iter().position(|v| !v.is_finite()) {
-            return Err(format!("`{key}`[{i}][{j}] is not finite"));
+            return Err(ModelErrorKind::MatrixNotFinite {
+                key,
+                row: i,
+                column: j,
+            });
         }
     }
     Ok(())

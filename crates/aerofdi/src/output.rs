@@ -19,7 +19,7 @@ use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, OutputErrorKind, Result};
 
 /// The file that marks a directory as written by aerofdi, so that it may be replaced whole.
 pub const MARKER: &str = ".aerofdi-output";
@@ -116,16 +116,6 @@ fn file_id(_path: &Path) -> Option<(u64, u64)> {
     None
 }
 
-fn refused(output: &Path, input: &Path, how: &str) -> Error {
-    Error::Output {
-        path: output.to_path_buf(),
-        message: format!(
-            "{how} the input {}: refusing to overwrite it; choose another output",
-            input.display()
-        ),
-    }
-}
-
 /// An error if the output file `output` is (after links) one of `inputs`.
 pub fn refuse_inputs(output: &Path, inputs: &[&Path]) -> Result<()> {
     let out = resolve(output)?;
@@ -133,7 +123,12 @@ pub fn refuse_inputs(output: &Path, inputs: &[&Path]) -> Result<()> {
     for &input in inputs {
         let same_id = out_id.is_some() && file_id(input) == out_id;
         if same_id || resolve(input)? == out {
-            return Err(refused(output, input, "is"));
+            return Err(Error::output(
+                output,
+                OutputErrorKind::IsInput {
+                    input: input.to_path_buf(),
+                },
+            ));
         }
     }
     Ok(())
@@ -145,7 +140,12 @@ pub fn refuse_inputs_in_dir(dir: &Path, inputs: &[&Path]) -> Result<()> {
     let out = resolve(dir)?;
     for &input in inputs {
         if resolve(input)?.starts_with(&out) {
-            return Err(refused(dir, input, "would replace the folder holding"));
+            return Err(Error::output(
+                dir,
+                OutputErrorKind::HoldsInput {
+                    input: input.to_path_buf(),
+                },
+            ));
         }
     }
     Ok(())
@@ -156,10 +156,7 @@ fn split_target(target: &Path) -> Result<(PathBuf, OsString)> {
     let resolved = resolve(target)?;
     match (resolved.parent(), resolved.file_name()) {
         (Some(dir), Some(name)) => Ok((dir.to_path_buf(), name.to_os_string())),
-        _ => Err(Error::Output {
-            path: target.to_path_buf(),
-            message: "is not a file or folder name".into(),
-        }),
+        _ => Err(Error::output(target, OutputErrorKind::NotAName)),
     }
 }
 
@@ -253,16 +250,13 @@ impl StagedFile {
     /// Stages `target` (a symlink is followed: the file it points to is replaced). Its directory
     /// must exist. Nothing is created yet: write to [`Temporary::path`].
     pub fn new(target: &Path) -> Result<StagedFile> {
-        let err = |message: String| Error::Output {
-            path: target.to_path_buf(),
-            message,
-        };
+        let err = |kind: OutputErrorKind| Error::output(target, kind);
         let (dir, name) = split_target(target)?;
         if !dir.is_dir() {
-            return Err(err(format!("the folder {} does not exist", dir.display())));
+            return Err(err(OutputErrorKind::NoParentFolder { folder: dir }));
         }
         if dir.join(&name).is_dir() {
-            return Err(err("is a folder, not a file".into()));
+            return Err(err(OutputErrorKind::IsAFolder));
         }
         Ok(StagedFile {
             temp: Temporary::register(temporary_name(&dir, &name, "tmp"), target),
@@ -301,10 +295,7 @@ impl StagedFiles {
     pub fn new(dir: &Path) -> Result<StagedFiles> {
         let resolved = resolve(dir)?;
         if !resolved.is_dir() {
-            return Err(Error::Output {
-                path: dir.to_path_buf(),
-                message: "the folder does not exist".into(),
-            });
+            return Err(Error::output(dir, OutputErrorKind::NoFolder));
         }
         let name = OsString::from("aerofdi");
         let temp = Temporary::register(temporary_name(&resolved, &name, "tmp"), dir);
@@ -325,10 +316,9 @@ impl StagedFiles {
         let _list = temporaries();
         let mut placed = Vec::new();
         for file in files {
-            let rest = file.strip_prefix(&temp.path).map_err(|_| Error::Output {
-                path: file.clone(),
-                message: "is not in the staging folder".into(),
-            })?;
+            let rest = file
+                .strip_prefix(&temp.path)
+                .map_err(|_| Error::output(file, OutputErrorKind::NotStaged))?;
             std::fs::rename(file, self.dir.join(rest)).map_err(temp.io(file))?;
             placed.push(temp.final_path(file));
         }
@@ -354,22 +344,16 @@ impl StagedDir {
     /// Stages the directory `target` (its parents are created). An existing `target` must be a
     /// directory that is empty or holds [`MARKER`]: anything else could be the user's.
     pub fn new(target: &Path) -> Result<StagedDir> {
-        let err = |message: String| Error::Output {
-            path: target.to_path_buf(),
-            message,
-        };
+        let err = |kind: OutputErrorKind| Error::output(target, kind);
         let (parent, name) = split_target(target)?;
         let resolved = parent.join(&name);
         if let Ok(meta) = std::fs::metadata(&resolved) {
             if !meta.is_dir() {
-                return Err(err("exists and is not a folder".into()));
+                return Err(err(OutputErrorKind::NotAFolder));
             }
             let mut entries = std::fs::read_dir(&resolved).map_err(|e| Error::io(target, e))?;
             if entries.next().is_some() && !resolved.join(MARKER).is_file() {
-                return Err(err(format!(
-                    "exists and was not written by aerofdi (it has no {MARKER} file): the \
-                     output folder is replaced whole, so remove it or choose a new one"
-                )));
+                return Err(err(OutputErrorKind::NotOurs));
             }
         }
         std::fs::create_dir_all(&parent).map_err(|e| Error::io(&parent, e))?;

@@ -10,7 +10,7 @@ use aerofdi_core::{Activation, Method, Monitor};
 
 use crate::bridge::{ModelBuffers, Segments, core_error_in};
 use crate::data::Flight;
-use crate::error::{DataErrorKind, Error, Result, Row};
+use crate::error::{DataErrorKind, Error, EvaluateErrorKind, Result, Row};
 use crate::model::ModelFile;
 
 /// What happened on a row.
@@ -85,9 +85,9 @@ impl OwnedMonitor {
         if let Some(t) = trigger_at
             && !t.is_finite()
         {
-            return Err(Error::Evaluate(format!(
-                "the trigger time must be a finite number of seconds, got {t}"
-            )));
+            return Err(Error::evaluate(EvaluateErrorKind::TriggerNotFinite {
+                time: t,
+            }));
         }
         let buffers = ModelBuffers::new(model);
         let activation = match trigger_at {

@@ -23,7 +23,7 @@ use serde_json::json;
 
 use crate::bridge::{ModelBuffers, Segments, core_error_in};
 use crate::data::{Format, Header, Plan};
-use crate::error::{DataErrorKind, Error, Result, Row as TableRow};
+use crate::error::{DataErrorKind, Error, EvaluateErrorKind, Result, Row as TableRow};
 use crate::model::ModelFile;
 
 /// What the stream prints.
@@ -213,9 +213,11 @@ fn new_monitor<'s, W: Write>(
 
 fn check_trigger(settings: StreamSettings) -> Result<()> {
     match settings.trigger_at {
-        Some(t) if !t.is_finite() => Err(Error::Evaluate(format!(
-            "the trigger time must be a finite number of seconds, got {t}"
-        ))),
+        Some(time) if !time.is_finite() => {
+            Err(Error::evaluate(EvaluateErrorKind::TriggerNotFinite {
+                time,
+            }))
+        }
         _ => Ok(()),
     }
 }

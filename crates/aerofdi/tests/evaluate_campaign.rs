@@ -6,6 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use aerofdi::bridge::ModelBuffers;
+use aerofdi::error::EvaluateErrorKind;
 use aerofdi::evaluate::online::FlightResiduals;
 use aerofdi::evaluate::projection::Projector;
 use aerofdi::evaluate::{self, Settings};
@@ -491,35 +492,69 @@ fn bad_settings_are_errors() {
     let model = model();
     let flights = [flight(200, 11)];
     let run = |s: Settings| {
-        evaluate::evaluate(&model, &flights, &s, &|_| {})
-            .unwrap_err()
-            .to_string()
+        let e = evaluate::evaluate(&model, &flights, &s, &|_| {}).unwrap_err();
+        e.evaluate_kind().cloned().ok_or(e)
     };
-    let msg = run(Settings {
+    let kind = run(Settings {
         sensors: vec!["zz".into()],
         ..settings()
     });
-    assert!(msg.contains("`zz` is not a sensor"), "{msg}");
-    let msg = run(Settings {
+    assert!(
+        matches!(&kind, Ok(EvaluateErrorKind::UnknownSensor { name, sensors })
+            if name == "zz" && sensors.len() == 4),
+        "{kind:?}"
+    );
+    // The message names the sensors the model has.
+    let e = evaluate::evaluate(
+        &model,
+        &flights,
+        &Settings {
+            sensors: vec!["zz".into()],
+            ..settings()
+        },
+        &|_| {},
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "evaluate: `zz` is not a sensor of the model; its sensors are: a, b, c, d"
+    );
+    let kind = run(Settings {
         sensors: vec!["b".into()],
         ..settings()
     });
-    assert!(msg.contains("`b` has no max_fault"), "{msg}");
-    let msg = run(Settings {
+    assert!(
+        matches!(&kind, Ok(EvaluateErrorKind::SensorWithoutMaxFault { name }) if name == "b"),
+        "{kind:?}"
+    );
+    let kind = run(Settings {
         amplitudes: 1,
         ..settings()
     });
-    assert!(msg.contains("at least 2 amplitudes"), "{msg}");
-    let msg = run(Settings {
+    assert!(
+        matches!(kind, Ok(EvaluateErrorKind::TooFewAmplitudes { got: 1 })),
+        "{kind:?}"
+    );
+    let kind = run(Settings {
         window_s: 100.0,
         ..settings()
     });
-    assert!(msg.contains("consecutive used samples"), "{msg}");
-    let msg = run(Settings {
+    assert!(
+        matches!(
+            kind,
+            Ok(EvaluateErrorKind::NoOnsetWindow { seconds: 100.0, .. }
+                | EvaluateErrorKind::NoTraceWindow { .. })
+        ),
+        "{kind:?}"
+    );
+    let kind = run(Settings {
         max_fault: vec![("a".into(), -1.0)],
         ..settings()
     });
-    assert!(msg.contains("positive"), "{msg}");
+    assert!(
+        matches!(&kind, Ok(EvaluateErrorKind::MaxFault { name, value }) if name == "a" && *value == -1.0),
+        "{kind:?}"
+    );
 }
 
 #[test]

@@ -4,6 +4,8 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
+use aerofdi::error::{IdentifyErrorKind, ModelErrorKind};
+use aerofdi::identify::Step;
 use aerofdi::model::SizeRule;
 use aerofdi::{Config, Flight, ModelFile};
 use common::Noise;
@@ -95,25 +97,39 @@ fn a_constant_column_is_named() {
     for k in 0..f.rows() {
         f.u[k * 2 + 1] = 3.0;
     }
-    let msg = aerofdi::fit(&config(), &[f], &[]).unwrap_err().to_string();
-    assert!(msg.contains("column `v` is constant"), "{msg}");
+    let e = aerofdi::fit(&config(), &[f], &[]).unwrap_err();
+    assert!(
+        matches!(e.identify_kind(), Some(IdentifyErrorKind::ConstantColumn { column, count: 500, .. }) if column == "v"),
+        "{e:?}"
+    );
 }
 
 #[test]
 fn too_few_samples_for_the_regressors_is_an_error() {
-    let msg = aerofdi::fit(&config(), &[flight(4, 5)], &[])
-        .unwrap_err()
-        .to_string();
-    assert!(
-        msg.contains("4 used training samples") && msg.contains("4 regressors"),
-        "{msg}"
+    let e = aerofdi::fit(&config(), &[flight(4, 5)], &[]).unwrap_err();
+    assert_eq!(
+        e.identify_kind(),
+        Some(&IdentifyErrorKind::FewerSamplesThanRegressors {
+            samples: 4,
+            regressors: 4
+        }),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "identification: 4 used training samples for models of up to 4 regressors: more \
+         samples than regressors are needed"
     );
 }
 
 #[test]
 fn no_training_flight_is_an_error() {
-    let msg = aerofdi::fit(&config(), &[], &[]).unwrap_err().to_string();
-    assert!(msg.contains("no training flight"), "{msg}");
+    let e = aerofdi::fit(&config(), &[], &[]).unwrap_err();
+    assert_eq!(
+        e.identify_kind(),
+        Some(&IdentifyErrorKind::NoTrainingFlight),
+        "{e:?}"
+    );
 }
 
 fn model() -> ModelFile {
@@ -133,27 +149,35 @@ fn the_model_file_round_trips() {
     assert_eq!(std::fs::read(&path).unwrap(), bytes);
 }
 
-fn read_error(json: &str) -> String {
-    ModelFile::from_json(json, Path::new("bad.json"))
-        .unwrap_err()
-        .to_string()
+fn read_error(json: &str) -> aerofdi::Error {
+    ModelFile::from_json(json, Path::new("bad.json")).unwrap_err()
+}
+
+fn read_kind(json: &str) -> ModelErrorKind {
+    let e = read_error(json);
+    e.model_kind().cloned().unwrap_or_else(|| panic!("{e:?}"))
 }
 
 #[test]
 fn another_version_or_format_is_refused_clearly() {
     let json = model().to_json().unwrap();
     // Version 1 (before the directional detector) must be refitted.
-    let msg = read_error(&json.replace("\"version\": 2", "\"version\": 1"));
-    assert!(
-        msg.contains("bad.json") && msg.contains("version 1 is not supported"),
-        "{msg}"
+    let msg = read_error(&json.replace("\"version\": 2", "\"version\": 1")).to_string();
+    assert_eq!(
+        msg,
+        "bad.json: model format version 1 is not supported: this aerofdi reads version 2"
     );
-    let msg = read_error(&json.replace("\"aerofdi-model\"", "\"other\""));
-    assert!(msg.contains("format is `other`"), "{msg}");
-    let msg = read_error("{\"version\": 1}");
-    assert!(msg.contains("no `format` key"), "{msg}");
-    let msg = read_error("not json");
-    assert!(msg.contains("not valid JSON"), "{msg}");
+    assert_eq!(
+        read_kind(&json.replace("\"aerofdi-model\"", "\"other\"")),
+        ModelErrorKind::OtherFormat {
+            format: "other".into()
+        }
+    );
+    assert_eq!(read_kind("{\"version\": 1}"), ModelErrorKind::NoFormat);
+    assert!(matches!(
+        read_kind("not json"),
+        ModelErrorKind::NotJson { .. }
+    ));
 }
 
 #[test]
@@ -161,18 +185,32 @@ fn missing_keys_and_wrong_shapes_are_named() {
     let model = model();
     let mut value: serde_json::Value = serde_json::from_str(&model.to_json().unwrap()).unwrap();
     value.as_object_mut().unwrap().remove("wx");
-    let msg = read_error(&value.to_string());
-    assert!(msg.contains("missing field `wx`"), "{msg}");
+    let kind = read_kind(&value.to_string());
+    assert!(
+        matches!(&kind, ModelErrorKind::Schema { message } if message.contains("missing field `wx`")),
+        "{kind:?}"
+    );
 
     let mut short = model.clone();
     short.wu.pop();
-    let msg = read_error(&short.to_json().unwrap());
-    assert!(msg.contains("`wu` has 2 rows, expected 3"), "{msg}");
+    assert_eq!(
+        read_kind(&short.to_json().unwrap()),
+        ModelErrorKind::MatrixRows {
+            key: "wu",
+            rows: 2,
+            expected: 3
+        }
+    );
 
     let mut diagonal = model;
     diagonal.wx[1][1] = 0.5;
-    let msg = read_error(&diagonal.to_json().unwrap());
-    assert!(msg.contains("zero diagonal"), "{msg}");
+    assert_eq!(
+        read_kind(&diagonal.to_json().unwrap()),
+        ModelErrorKind::NonZeroDiagonal {
+            index: 1,
+            value: 0.5
+        }
+    );
 }
 
 #[test]
@@ -265,37 +303,66 @@ fn the_stages_mapped_elsewhere_give_the_bytes_of_fit() {
 fn a_staged_fit_refuses_summaries_of_other_flights_or_steps() {
     use aerofdi::identify::{Fitting, Role};
     let train = [flight(300, 21), flight(300, 22)];
-    let message = |r: aerofdi::Result<Fitting>| r.unwrap_err().to_string();
+    let kind = |r: aerofdi::Result<Fitting>| {
+        let e = r.unwrap_err();
+        e.identify_kind()
+            .cloned()
+            .unwrap_or_else(|| panic!("{e:?}"))
+    };
     let fitting = Fitting::new(config());
-    assert!(message(fitting.clone().reduce(&[], &[])).contains("no training flight"));
+    assert_eq!(
+        kind(fitting.clone().reduce(&[], &[])),
+        IdentifyErrorKind::NoTrainingFlight
+    );
     let extent: Vec<_> = train
         .iter()
         .map(|f| fitting.map(f, Role::Train).unwrap())
         .collect();
     // A summary of the first step given to the second.
     let next = fitting.reduce(&extent, &[]).unwrap();
-    let m = message(next.clone().reduce(&extent, &[]));
-    assert!(m.contains("step extent where step moments"), "{m}");
+    let k = kind(next.clone().reduce(&extent, &[]));
+    assert_eq!(
+        k,
+        IdentifyErrorKind::SummaryOfStep {
+            path: train[0].path.clone(),
+            step: Step::Extent,
+            expected: Some(Step::Moments)
+        }
+    );
     // The same flights in another order.
     let mut swapped: Vec<_> = train
         .iter()
         .map(|f| next.map(f, Role::Train).unwrap())
         .collect();
     swapped.reverse();
-    let m = message(next.clone().reduce(&swapped, &[]));
-    assert!(m.contains("same flights in the same order"), "{m}");
-    // Validation summaries at a step that reads training flights only.
-    let m = message(next.clone().reduce(&swapped[..1], &swapped[1..]));
-    assert!(m.contains("reads the training flights only"), "{m}");
-    let m = Fitting::from_json("{\"stage\": 1}")
-        .unwrap_err()
-        .to_string();
-    assert!(m.contains("not a fit state"), "{m}");
+    let k = kind(next.clone().reduce(&swapped, &[]));
     assert!(
-        Fitting::new(config())
-            .into_model()
-            .unwrap_err()
-            .to_string()
-            .contains("step extent is next")
+        matches!(&k, IdentifyErrorKind::OtherFlight { set: "training", index: 0, step: Step::Moments, flight, expected }
+            if flight.path == train[1].path && expected.path == train[0].path),
+        "{k:?}"
+    );
+    // Validation summaries at a step that reads training flights only.
+    let k = kind(next.clone().reduce(&swapped[..1], &swapped[1..]));
+    assert_eq!(
+        k,
+        IdentifyErrorKind::ValidationGiven {
+            step: Step::Moments,
+            given: 1
+        }
+    );
+    let k = kind(Fitting::from_json("{\"stage\": 1}"));
+    assert!(
+        matches!(
+            k,
+            IdentifyErrorKind::NotOfThisVersion {
+                what: "a fit state",
+                ..
+            }
+        ),
+        "{k:?}"
+    );
+    assert_eq!(
+        Fitting::new(config()).into_model().unwrap_err().to_string(),
+        "identification: the fit is not complete: step extent is next"
     );
 }

@@ -6,7 +6,7 @@ mod common;
 use std::path::Path;
 
 use aerofdi::crossval::{crossval, plan};
-use aerofdi::error::{Allowed, ConfigErrorKind, DataErrorKind, Row};
+use aerofdi::error::{Allowed, ConfigErrorKind, DataErrorKind, EvaluateErrorKind, Row};
 use aerofdi::evaluate::Settings;
 use aerofdi::stream::{Output, StreamSettings, monitor_csv};
 use aerofdi::{Config, Error};
@@ -106,9 +106,17 @@ fn a_fold_never_sees_its_test_flight() {
 
 #[test]
 fn crossval_bad_input_is_an_error() {
-    let text = |e: aerofdi::Error| e.to_string();
-    assert!(text(plan(2, 1).unwrap_err()).contains("at least 3 flights"));
-    assert!(text(plan(4, 3).unwrap_err()).contains("--validate-count 3"));
+    assert_eq!(
+        plan(2, 1).unwrap_err().evaluate_kind(),
+        Some(&EvaluateErrorKind::TooFewFlights { count: 2 })
+    );
+    assert_eq!(
+        plan(4, 3).unwrap_err().evaluate_kind(),
+        Some(&EvaluateErrorKind::ValidateCount {
+            validate_count: 3,
+            count: 4
+        })
+    );
     assert!(plan(4, 2).is_ok());
     // A time constant <= 0 or NaN in the configuration.
     for (key, value) in [
@@ -261,6 +269,9 @@ fn the_stream_refuses_times_out_of_order_and_a_trigger_past_the_end() {
         "{err:?}"
     );
     let err = run(csv(&ok, &columns), Some(f64::NAN)).unwrap_err();
-    assert!(err.to_string().contains("finite"), "{err}");
+    assert!(
+        matches!(err.evaluate_kind(), Some(EvaluateErrorKind::TriggerNotFinite { time }) if time.is_nan()),
+        "{err:?}"
+    );
     assert!(run(csv(&ok, &columns), Some(1.0)).is_ok());
 }

@@ -117,10 +117,10 @@ impl Source {
     }
 
     /// Checks the keys of the signal `name` of `table` (`sensors`, `inputs`, `signals`).
-    fn validate(&self, table: &str, name: &str) -> Result<()> {
+    fn validate(&self, table: &str, name: &str) -> std::result::Result<(), ConfigFault> {
         let key = |field: &str| format!("{table}.{name}.{field}");
         let out_of_range = |field: &str, value: f64, allowed: Allowed| {
-            Err(Error::config(
+            Err(ConfigFault::new(
                 key(field),
                 ConfigErrorKind::OutOfRange { value, allowed },
             ))
@@ -135,9 +135,29 @@ impl Source {
             return out_of_range("max_gap_s", self.max_gap_s, Allowed::PositiveSeconds);
         }
         if self.source.as_deref().is_some_and(|s| s.trim().is_empty()) {
-            return Err(Error::config(key("source"), ConfigErrorKind::EmptySource));
+            return Err(ConfigFault::new(
+                key("source"),
+                ConfigErrorKind::EmptySource,
+            ));
         }
         Ok(())
+    }
+}
+
+/// A value of a configuration that is not valid: the key and what is wrong, as
+/// [`Error::Config`] has them (for errors that hold a configuration's fault, e.g. a model's).
+#[derive(Debug)]
+pub(crate) struct ConfigFault {
+    pub key: String,
+    pub kind: ConfigErrorKind,
+}
+
+impl ConfigFault {
+    fn new(key: impl Into<String>, kind: ConfigErrorKind) -> Self {
+        ConfigFault {
+            key: key.into(),
+            kind,
+        }
     }
 }
 
@@ -370,8 +390,14 @@ impl Config {
     /// Checks the values that TOML types alone cannot. The error names no file
     /// ([`Error::in_config_file`] adds it).
     pub fn validate(&self) -> Result<()> {
+        self.check_values()
+            .map_err(|fault| Error::config(fault.key, fault.kind))
+    }
+
+    /// [`Config::validate`]'s check, its fault as the key and the kind.
+    pub(crate) fn check_values(&self) -> std::result::Result<(), ConfigFault> {
         let out_of_range = |key: &str, value: f64, allowed: Allowed| {
-            Err(Error::config(
+            Err(ConfigFault::new(
                 key,
                 ConfigErrorKind::OutOfRange { value, allowed },
             ))
@@ -381,7 +407,7 @@ impl Config {
             return out_of_range("data.sample_time", d.sample_time, Allowed::PositiveSeconds);
         }
         if self.sensors.len() < 2 {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "sensors",
                 ConfigErrorKind::TooFewSensors {
                     got: self.sensors.len(),
@@ -406,10 +432,10 @@ impl Config {
         let mut seen: Vec<&str> = vec![d.time_column.as_str()];
         for (table, name, source) in self.named_sources() {
             if name.is_empty() {
-                return Err(Error::config(table, ConfigErrorKind::EmptyName));
+                return Err(ConfigFault::new(table, ConfigErrorKind::EmptyName));
             }
             if seen.contains(&name) {
-                return Err(Error::config(
+                return Err(ConfigFault::new(
                     table,
                     ConfigErrorKind::DuplicateName {
                         name: name.to_string(),
@@ -433,7 +459,7 @@ impl Config {
         let st = &self.stepwise;
         let p_ok = |p: f64| p > 0.0 && p < 1.0;
         if !(p_ok(st.p_enter) && p_ok(st.p_remove) && st.p_enter < st.p_remove) {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "stepwise",
                 ConfigErrorKind::PValues {
                     p_enter: st.p_enter,
@@ -442,7 +468,10 @@ impl Config {
             ));
         }
         if st.max_steps == 0 {
-            return Err(Error::config("stepwise.max_steps", ConfigErrorKind::Zero));
+            return Err(ConfigFault::new(
+                "stepwise.max_steps",
+                ConfigErrorKind::Zero,
+            ));
         }
         let b = &self.bayes;
         if !(b.threshold > 0.0 && b.threshold < 1.0) {
@@ -491,7 +520,7 @@ impl Config {
             );
         }
         if det.persistence_n > aerofdi_core::MAX_WINDOW {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "detection.persistence_n",
                 ConfigErrorKind::TooLarge {
                     value: det.persistence_n,
@@ -500,7 +529,7 @@ impl Config {
             ));
         }
         if det.persistence_m == 0 || det.persistence_m > det.persistence_n {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "detection",
                 ConfigErrorKind::Persistence {
                     m: det.persistence_m,

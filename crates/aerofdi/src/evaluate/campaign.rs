@@ -12,7 +12,7 @@ use super::projection::Projector;
 use super::{Evaluation, FlightSummary, Settings, Timings, endtoend, faults};
 use crate::bridge::{ModelBuffers, Segments, core_error};
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, Result};
 use crate::model::ModelFile;
 
 /// Runs the campaigns of `settings` with `model` on `flights` (read with
@@ -27,28 +27,26 @@ pub fn evaluate(
     let (n, m) = (model.n_x(), model.n_u());
     let mut faults = faults(model, settings)?;
     if flights.is_empty() {
-        return Err(Error::Evaluate("no evaluation flight given".into()));
+        return Err(Error::evaluate(EvaluateErrorKind::NoFlight));
     }
     for f in flights {
         if f.n_x != n || f.n_u != m {
-            return Err(Error::Evaluate(format!(
-                "{}: read with {} sensors and {} inputs, the model has {n} and {m}",
-                f.path.display(),
-                f.n_x,
-                f.n_u
-            )));
+            return Err(Error::evaluate(EvaluateErrorKind::FlightShape {
+                path: f.path.clone(),
+                n_x: f.n_x,
+                n_u: f.n_u,
+                n,
+                m,
+            }));
         }
     }
     if !(settings.window_s.is_finite() && settings.window_s > 0.0) {
-        return Err(Error::Evaluate(format!(
-            "the observation window must be a positive number of seconds, got {}",
-            settings.window_s
-        )));
+        return Err(Error::evaluate(EvaluateErrorKind::Window {
+            seconds: settings.window_s,
+        }));
     }
     if settings.online && settings.onsets == 0 {
-        return Err(Error::Evaluate(
-            "at least 1 onset per flight is needed".into(),
-        ));
+        return Err(Error::evaluate(EvaluateErrorKind::NoOnsets));
     }
     let window = ((settings.window_s / model.sample_time).round() as usize).max(1);
 
@@ -161,10 +159,10 @@ pub fn evaluate(
             with_onsets.push((res, onsets));
         }
         if with_onsets.iter().all(|(_, o)| o.is_empty()) {
-            return Err(Error::Evaluate(format!(
-                "no flight has {window} consecutive used samples ({} s) for an onset",
-                settings.window_s
-            )));
+            return Err(Error::evaluate(EvaluateErrorKind::NoOnsetWindow {
+                window,
+                seconds: settings.window_s,
+            }));
         }
         online = Some(runner.campaign(&with_onsets, &fault_list, window)?);
         online_s = Some(started.elapsed().as_secs_f64());
@@ -190,11 +188,7 @@ pub fn evaluate(
         let (first, onset) = residuals
             .iter()
             .find_map(|r| r.onset_at(window, 0.5).map(|s| (r, s)))
-            .ok_or_else(|| {
-                Error::Evaluate(format!(
-                    "no flight has {window} consecutive used samples for the belief traces"
-                ))
-            })?;
+            .ok_or_else(|| Error::evaluate(EvaluateErrorKind::NoTraceWindow { window }))?;
         for f in &faults {
             for a in f.trace_amplitudes() {
                 traces.push(runner.trace(

@@ -17,7 +17,7 @@ use rayon::prelude::*;
 
 use super::online::FlightResiduals;
 use crate::bridge::{ModelBuffers, core_error};
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, Result};
 
 /// One point of the end-to-end curves.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -270,10 +270,12 @@ pub fn run_faulty(
     add: impl Fn(usize) -> f64,
 ) -> Result<Outcome> {
     if onset + window > flight.len() {
-        return Err(Error::Evaluate(format!(
-            "a window of {window} samples from used sample {onset} of {}",
-            flight.len()
-        )));
+        return Err(Error::evaluate(EvaluateErrorKind::WindowOutOfFlight {
+            window,
+            onset,
+            len: flight.len(),
+            sensor: None,
+        }));
     }
     let mut outcome = Outcome {
         declared: None,

@@ -28,7 +28,7 @@ use aerofdi_core::{BeliefBank, Frame, Method};
 use rayon::prelude::*;
 
 use crate::bridge::core_error;
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, Result};
 use crate::model::ModelFile;
 
 /// The fault-free primary residuals of one flight's used samples, in normalised units.
@@ -234,10 +234,12 @@ impl<'a> Runner<'a> {
             || flight.r0.len() != flight.len() * n
             || flight.raw.len() != flight.len() * n
         {
-            return Err(Error::Evaluate(format!(
-                "a window of {window} samples from used sample {onset} of {} on sensor {sensor}",
-                flight.len()
-            )));
+            return Err(Error::evaluate(EvaluateErrorKind::WindowOutOfFlight {
+                window,
+                onset,
+                len: flight.len(),
+                sensor: Some(sensor),
+            }));
         }
         let a = amplitude / self.std_x[sensor];
         let alpha = method.bank_alpha(self.alpha_distance);

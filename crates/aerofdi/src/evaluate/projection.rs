@@ -27,7 +27,7 @@ use aerofdi_core::Method;
 use multiversion::multiversion;
 use nalgebra::DMatrix;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, ModelErrorKind, Result};
 use crate::model::ModelFile;
 
 /// The fault directions and their cross-products, precomputed from a model (O(n³), once).
@@ -111,20 +111,15 @@ impl Projector {
         w_t: &[f64],
         std_x: &[f64],
     ) -> Result<Projector> {
-        let bad = |message: String| Error::Model {
-            path: "<model>".into(),
-            message,
-        };
+        let bad = |kind: ModelErrorKind| Error::model("<model>", kind);
         let nn = n * n;
         if n < 2 || w.len() != nn || s_r.len() != nn || w_t.len() != nn || std_x.len() != n {
-            return Err(bad(format!(
-                "campaign: inconsistent model sizes for n = {n}"
-            )));
+            return Err(bad(ModelErrorKind::CampaignSizes { n }));
         }
         let s = DMatrix::from_row_slice(n, n, s_r);
         let chol = s
             .cholesky()
-            .ok_or_else(|| bad("S_r is not positive definite".into()))?;
+            .ok_or_else(|| bad(ModelErrorKind::CovarianceNotPositiveDefinite))?;
         let sinv_m = chol.inverse();
         let sinv: Vec<f64> = (0..nn).map(|k| sinv_m[(k / n, k % n)]).collect();
         let mut wbar = vec![0.0; nn];
@@ -146,9 +141,7 @@ impl Projector {
             }
             let norm_rho = norm_rho.sqrt();
             if !(norm > 0.0 && norm.is_finite() && norm_rho > 0.0 && norm_rho.is_finite()) {
-                return Err(bad(format!(
-                    "the fault direction of sensor {j} has zero norm"
-                )));
+                return Err(bad(ModelErrorKind::ZeroFaultDirection { sensor: j }));
             }
             for k in 0..n {
                 wbar[j * n + k] = col[k] / norm;
@@ -370,13 +363,14 @@ impl Projector {
             || tally.len() != len * Method::COUNT
             || samples.end > proj.len()
         {
-            return Err(Error::Evaluate(format!(
-                "scoring sensor {i} of {} on samples {samples:?} of {} with {len} amplitudes \
-                 and {} tallies",
-                self.n,
-                proj.len(),
-                tally.len()
-            )));
+            return Err(Error::evaluate(EvaluateErrorKind::ScoringShape {
+                sensor: i,
+                n: self.n,
+                samples,
+                projections: proj.len(),
+                amplitudes: len,
+                tallies: tally.len(),
+            }));
         }
         score_kernel(self, proj, samples, i, amps, scratch, tally);
         Ok(())
@@ -535,10 +529,10 @@ impl Projections {
     pub fn push(&mut self, projector: &Projector, r0: &[f64]) -> Result<()> {
         let n = self.n;
         if r0.len() != n || projector.n != n {
-            return Err(Error::Model {
-                path: "<model>".into(),
-                message: format!("campaign: residual of length {} for n = {n}", r0.len()),
-            });
+            return Err(Error::model(
+                "<model>",
+                ModelErrorKind::ResidualLength { len: r0.len(), n },
+            ));
         }
         for (k, rho) in self.rho.iter_mut().enumerate() {
             *rho = dot(&projector.w_t[k * n..(k + 1) * n], r0);

@@ -3,7 +3,7 @@
 
 use aerofdi_core::Method;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, Result};
 use crate::evaluate::offline;
 use crate::model::ModelFile;
 
@@ -75,28 +75,28 @@ impl FaultySensor {
 
 /// The faulty sensors of `settings` with their `A_M` and amplitudes.
 pub fn faults(model: &ModelFile, settings: &Settings) -> Result<Vec<FaultySensor>> {
-    let err = |m: String| Error::Evaluate(m);
+    let err = Error::evaluate;
     if settings.amplitudes < 2 {
-        return Err(err(format!(
-            "at least 2 amplitudes are needed, got {}",
-            settings.amplitudes
-        )));
+        return Err(err(EvaluateErrorKind::TooFewAmplitudes {
+            got: settings.amplitudes,
+        }));
     }
     let names: Vec<&str> = model.sensors.iter().map(|s| s.name.as_str()).collect();
     let index = |name: &str| {
         names.iter().position(|n| *n == name).ok_or_else(|| {
-            err(format!(
-                "`{name}` is not a sensor of the model; its sensors are: {}",
-                names.join(", ")
-            ))
+            err(EvaluateErrorKind::UnknownSensor {
+                name: name.to_string(),
+                sensors: names.iter().map(|n| n.to_string()).collect(),
+            })
         })
     };
     let mut max_fault: Vec<Option<f64>> = model.sensors.iter().map(|s| s.max_fault).collect();
     for (name, value) in &settings.max_fault {
         if !(value.is_finite() && *value > 0.0) {
-            return Err(err(format!(
-                "max fault of `{name}` must be a positive number, got {value}"
-            )));
+            return Err(err(EvaluateErrorKind::MaxFault {
+                name: name.clone(),
+                value: *value,
+            }));
         }
         max_fault[index(name)?] = Some(*value);
     }
@@ -109,26 +109,24 @@ pub fn faults(model: &ModelFile, settings: &Settings) -> Result<Vec<FaultySensor
         for name in &settings.sensors {
             let i = index(name)?;
             if chosen.contains(&i) {
-                return Err(err(format!("sensor `{name}` is listed twice")));
+                return Err(err(EvaluateErrorKind::RepeatedSensor {
+                    name: name.clone(),
+                }));
             }
             chosen.push(i);
         }
         chosen
     };
     if chosen.is_empty() {
-        return Err(err(
-            "no sensor has a max_fault: give the sensors and their A_M (--max-fault name=value)"
-                .into(),
-        ));
+        return Err(err(EvaluateErrorKind::NoMaxFault));
     }
     chosen
         .into_iter()
         .map(|i| {
             let a_max = max_fault[i].ok_or_else(|| {
-                err(format!(
-                    "sensor `{}` has no max_fault: give one with --max-fault {}=value",
-                    names[i], names[i]
-                ))
+                err(EvaluateErrorKind::SensorWithoutMaxFault {
+                    name: names[i].to_string(),
+                })
             })?;
             let s = &model.sensors[i];
             Ok(FaultySensor {

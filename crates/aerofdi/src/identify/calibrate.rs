@@ -23,13 +23,15 @@
 //! flight's sequence, so no summary much smaller than the series gives the same thresholds
 //! exactly (see `FaultFree`).
 
+use std::path::Path;
+
 use aerofdi_core::{Activation, Method, Monitor};
 use serde::{Deserialize, Serialize};
 
 use crate::bridge::{ModelBuffers, core_error, replay};
 use crate::config::DetectionStatistic;
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{Error, IdentifyErrorKind, Result};
 use crate::model::{FalseAlarmRecord, ModelFile};
 
 /// Role of a training flight in the model's calibration records.
@@ -51,22 +53,17 @@ pub fn set_thresholds(model: &mut ModelFile, fault_free: &[FaultFree]) -> Result
         .chain(&model.validation_files)
         .collect();
     if files.len() != fault_free.len() {
-        return Err(Error::Identify(format!(
-            "{} fault-free summaries for {} calibration flights",
-            fault_free.len(),
-            files.len()
-        )));
+        return Err(Error::identify(IdentifyErrorKind::SummaryCount {
+            summaries: fault_free.len(),
+            flights: files.len(),
+        }));
     }
     for (s, file) in fault_free.iter().zip(&files) {
-        s.check(n, directional, slow).map_err(|e| {
-            Error::Identify(format!("{}: fault-free summary: {e}", file.path.display()))
-        })?;
+        s.check(&file.path, n, directional, slow)?;
     }
     let count: usize = fault_free.iter().map(|s| s.count).sum();
     if count == 0 {
-        return Err(Error::Identify(
-            "no calibration sample has a usable residual to calibrate the monitor".into(),
-        ));
+        return Err(Error::identify(IdentifyErrorKind::NoCalibrationResidual));
     }
     let mean = |pick: fn(&FaultFree) -> &Vec<f64>| -> Vec<f64> {
         (0..n)
@@ -122,12 +119,9 @@ pub fn set_thresholds(model: &mut ModelFile, fault_free: &[FaultFree]) -> Result
     model.detection.exceedance = level;
     model.detection.direction_thresholds = fast;
     model.detection.slow_direction_thresholds = slow_h;
-    ModelBuffers::new(model).check_with_core().map_err(|e| {
-        Error::Identify(format!(
-            "the calibrated monitor is not usable ({e}): a fault-free statistic is zero or \
-             not finite on the calibration flights"
-        ))
-    })
+    ModelBuffers::new(model)
+        .check_with_core()
+        .map_err(|source| Error::identify(IdentifyErrorKind::UnusableMonitor { source }))
 }
 
 /// Step 3: what the calibrated monitor of each method does on one calibration flight of
@@ -321,14 +315,19 @@ impl FaultFree {
         Ok(out)
     }
 
-    /// Shapes a summary read from elsewhere must have for `n` sensors.
-    fn check(&self, n: usize, directional: bool, slow: bool) -> std::result::Result<(), String> {
+    /// Shapes a summary of the flight `path`, read from elsewhere, must have for `n` sensors.
+    fn check(&self, path: &Path, n: usize, directional: bool, slow: bool) -> Result<()> {
         let want = |on: bool| if on { n } else { 0 };
         if self.sum_maha_pr.len() != n || self.sum_maha_tr.len() != n {
-            return Err(format!("distance sums of other than {n} sensors"));
+            return Err(Error::identify(IdentifyErrorKind::SummarySensors {
+                path: path.to_path_buf(),
+                n,
+            }));
         }
         if self.fast.len() != want(directional) || self.slow.len() != want(directional && slow) {
-            return Err("directional series of another configuration".into());
+            return Err(Error::identify(IdentifyErrorKind::SummarySeries {
+                path: path.to_path_buf(),
+            }));
         }
         Ok(())
     }

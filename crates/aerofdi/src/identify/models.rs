@@ -10,7 +10,7 @@ use super::least_squares::SubsetFit;
 use super::standardize::{Gram, matrix_rows};
 use super::stepwise;
 use crate::config::Config;
-use crate::error::{Error, Result};
+use crate::error::{Error, IdentifyErrorKind, Result};
 use crate::model::SensorSelection;
 
 /// The sensor models: x̂ = W_x x + W_u u in z-scored units, and how each was chosen.
@@ -41,11 +41,12 @@ impl SensorModels {
             .collect();
         let regressors = n + m - 1;
         if train.samples <= regressors {
-            return Err(Error::Identify(format!(
-                "{} used training samples for models of up to {regressors} regressors: \
-                 more samples than regressors are needed",
-                train.samples
-            )));
+            return Err(Error::identify(
+                IdentifyErrorKind::FewerSamplesThanRegressors {
+                    samples: train.samples,
+                    regressors,
+                },
+            ));
         }
         let mut wx = DMatrix::<f64>::zeros(n, n);
         let mut wu = vec![vec![0.0; m]; n];
@@ -62,14 +63,13 @@ impl SensorModels {
             let nested: Vec<SubsetFit> = (0..=chosen.order.len())
                 .map(|k| {
                     SubsetFit::new(&train.matrix, i, &chosen.order[..k]).ok_or_else(|| {
-                        Error::Identify(format!(
-                            "sensor `{}`: the regressors {:?} are collinear",
-                            names[i],
-                            chosen.order[..k]
+                        Error::identify(IdentifyErrorKind::Collinear {
+                            sensor: names[i].clone(),
+                            regressors: chosen.order[..k]
                                 .iter()
-                                .map(|&j| &names[j])
-                                .collect::<Vec<_>>()
-                        ))
+                                .map(|&j| names[j].clone())
+                                .collect(),
+                        })
                     })
                 })
                 .collect::<Result<_>>()?;

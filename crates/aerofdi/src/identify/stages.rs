@@ -29,7 +29,7 @@ use super::standardize::{Extent, Gram, Moments, Standardization};
 use super::transform;
 use crate::config::Config;
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{Error, IdentifyErrorKind, Result};
 use crate::model::{FalseAlarmRecord, FileRecord, ModelFile, Signal, SizeRule};
 
 /// A map step of identification, in the order they run.
@@ -186,12 +186,13 @@ impl Fitting {
     pub fn check_flight(&self, flight: &Flight) -> Result<()> {
         let (n, m) = (self.config.sensors.len(), self.config.inputs.len());
         if flight.n_x != n || flight.n_u != m {
-            return Err(Error::Identify(format!(
-                "{}: read with {} sensors and {} inputs, the configuration has {n} and {m}",
-                flight.path.display(),
-                flight.n_x,
-                flight.n_u
-            )));
+            return Err(Error::identify(IdentifyErrorKind::FlightShape {
+                path: flight.path.clone(),
+                n_x: flight.n_x,
+                n_u: flight.n_u,
+                n,
+                m,
+            }));
         }
         Ok(())
     }
@@ -215,9 +216,7 @@ impl Fitting {
                 Summary::FalseAlarms(calibrate::false_alarms(model, flight, role)?)
             }
             Stage::Done { .. } => {
-                return Err(Error::Identify(
-                    "the fit is complete: no step is left to map a flight".into(),
-                ));
+                return Err(Error::identify(IdentifyErrorKind::NothingToMap));
             }
         };
         Ok(FlightSummary {
@@ -234,16 +233,13 @@ impl Fitting {
     /// (when [`Step::reads_validation`]) every validation flight, each list in flight order.
     pub fn reduce(self, train: &[FlightSummary], validate: &[FlightSummary]) -> Result<Fitting> {
         let Some(step) = self.step() else {
-            return Err(Error::Identify(
-                "the fit is complete: no step is left".into(),
-            ));
+            return Err(Error::identify(IdentifyErrorKind::FitComplete));
         };
         if !step.reads_validation() && !validate.is_empty() {
-            return Err(Error::Identify(format!(
-                "step {} reads the training flights only, {} validation summaries were given",
-                step.as_str(),
-                validate.len()
-            )));
+            return Err(Error::identify(IdentifyErrorKind::ValidationGiven {
+                step,
+                given: validate.len(),
+            }));
         }
         let Fitting {
             config,
@@ -254,7 +250,7 @@ impl Fitting {
         let train_files = files_of(train, step)?;
         if step == Step::Extent {
             if train.is_empty() {
-                return Err(Error::Identify("no training flight given".into()));
+                return Err(Error::identify(IdentifyErrorKind::NoTrainingFlight));
             }
             training_files = train_files;
         } else {
@@ -331,14 +327,14 @@ impl Fitting {
                     .chain(pick(validate, false_alarms)?)
                     .cloned()
                     .collect();
-                model.check().map_err(Error::Identify)?;
+                model
+                    .check()
+                    .map_err(|kind| Error::identify(IdentifyErrorKind::InvalidModel { kind }))?;
                 Stage::Done { model }
             }
             // `step` is None for a complete fit, which returned above.
             Stage::Done { .. } => {
-                return Err(Error::Identify(
-                    "the fit is complete: no step is left".into(),
-                ));
+                return Err(Error::identify(IdentifyErrorKind::FitComplete));
             }
         };
         Ok(Fitting {
@@ -353,10 +349,9 @@ impl Fitting {
     pub fn into_model(self) -> Result<ModelFile> {
         match self.stage {
             Stage::Done { model } => Ok(*model),
-            _ => Err(Error::Identify(format!(
-                "the fit is not complete: step {} is next",
-                self.step().map_or("none", Step::as_str)
-            ))),
+            _ => Err(Error::identify(IdentifyErrorKind::FitIncomplete {
+                next: self.step(),
+            })),
         }
     }
 
@@ -457,11 +452,11 @@ fn pick<'a, T: 'a>(
         .iter()
         .map(|s| {
             get(&s.summary).ok_or_else(|| {
-                Error::Identify(format!(
-                    "{}: a summary of step {} where another step was expected",
-                    s.file.path.display(),
-                    s.summary.step().as_str()
-                ))
+                Error::identify(IdentifyErrorKind::SummaryOfStep {
+                    path: s.file.path.clone(),
+                    step: s.summary.step(),
+                    expected: None,
+                })
             })
         })
         .collect::<Result<_>>()?;
@@ -475,40 +470,40 @@ fn files_of(summaries: &[FlightSummary], step: Step) -> Result<Vec<FileRecord>> 
             if s.summary.step() == step {
                 Ok(s.file.clone())
             } else {
-                Err(Error::Identify(format!(
-                    "{}: a summary of step {} where step {} was expected",
-                    s.file.path.display(),
-                    s.summary.step().as_str(),
-                    step.as_str()
-                )))
+                Err(Error::identify(IdentifyErrorKind::SummaryOfStep {
+                    path: s.file.path.clone(),
+                    step: s.summary.step(),
+                    expected: Some(step),
+                }))
             }
         })
         .collect()
 }
 
 /// Every step must see the same flights in the same order.
-fn same_flights(set: &str, seen: &[FileRecord], now: &[FileRecord], step: Step) -> Result<()> {
+fn same_flights(
+    set: &'static str,
+    seen: &[FileRecord],
+    now: &[FileRecord],
+    step: Step,
+) -> Result<()> {
     if seen.len() != now.len() {
-        return Err(Error::Identify(format!(
-            "step {} has {} {set} flights, the first steps had {}",
-            step.as_str(),
-            now.len(),
-            seen.len()
-        )));
+        return Err(Error::identify(IdentifyErrorKind::FlightCount {
+            set,
+            step,
+            count: now.len(),
+            expected: seen.len(),
+        }));
     }
     for (k, (a, b)) in seen.iter().zip(now).enumerate() {
         if a != b {
-            return Err(Error::Identify(format!(
-                "{set} flight {k} of step {} is {} ({} rows, {} used), the first steps had {} \
-                 ({} rows, {} used): give every step the same flights in the same order",
-                step.as_str(),
-                b.path.display(),
-                b.rows,
-                b.used_rows,
-                a.path.display(),
-                a.rows,
-                a.used_rows
-            )));
+            return Err(Error::identify(IdentifyErrorKind::OtherFlight {
+                set,
+                index: k,
+                step,
+                flight: b.clone(),
+                expected: a.clone(),
+            }));
         }
     }
     Ok(())
@@ -609,12 +604,20 @@ fn uncalibrated(
     })
 }
 
-fn to_json<T: Serialize>(value: &T, what: &str) -> Result<String> {
-    serde_json::to_string(value)
-        .map_err(|e| Error::Identify(format!("{what} could not be serialised: {e}")))
+fn to_json<T: Serialize>(value: &T, what: &'static str) -> Result<String> {
+    serde_json::to_string(value).map_err(|e| {
+        Error::identify(IdentifyErrorKind::NotSerialised {
+            what,
+            message: e.to_string(),
+        })
+    })
 }
 
-fn from_json<T: serde::de::DeserializeOwned>(text: &str, what: &str) -> Result<T> {
-    serde_json::from_str(text)
-        .map_err(|e| Error::Identify(format!("not {what} of this aerofdi version: {e}")))
+fn from_json<T: serde::de::DeserializeOwned>(text: &str, what: &'static str) -> Result<T> {
+    serde_json::from_str(text).map_err(|e| {
+        Error::identify(IdentifyErrorKind::NotOfThisVersion {
+            what,
+            message: e.to_string(),
+        })
+    })
 }

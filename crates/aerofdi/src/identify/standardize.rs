@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{Error, IdentifyErrorKind, Result};
 
 /// Per-signal mean and sample standard deviation (n − 1) of the used training rows, sensors
 /// first, then inputs.
@@ -172,9 +172,7 @@ impl Moments {
     pub fn standardization(&self, scale: &[f64], names: &[String]) -> Result<Standardization> {
         let count = self.count;
         if count < 2 {
-            return Err(Error::Identify(format!(
-                "{count} used training sample(s): at least 2 are needed for a standard deviation"
-            )));
+            return Err(Error::identify(IdentifyErrorKind::TooFewSamples { count }));
         }
         let std: Vec<f64> = self
             .m2
@@ -185,11 +183,11 @@ impl Moments {
         let mean: Vec<f64> = self.mean.iter().zip(scale).map(|(m, c)| m * c).collect();
         for (j, &s) in std.iter().enumerate() {
             if !(s > 0.0 && s.is_finite()) {
-                return Err(Error::Identify(format!(
-                    "column `{}` is constant over the {count} used training samples (σ = {s}): \
-                     it carries no information; remove it from the configuration",
-                    names[j]
-                )));
+                return Err(Error::identify(IdentifyErrorKind::ConstantColumn {
+                    column: names[j].clone(),
+                    count,
+                    std: s,
+                }));
             }
         }
         Ok(Standardization { mean, std })

@@ -4,7 +4,7 @@
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, IdentifyErrorKind, Result};
 
 /// S_r must be this far from singular (smallest over largest eigenvalue) to be whitened.
 pub const MIN_COVARIANCE_RCOND: f64 = 1e-14;
@@ -27,20 +27,21 @@ pub fn transform(s_r: &DMatrix<f64>, w: &DMatrix<f64>, sensors: &[String]) -> Re
     let spectrum = SymmetricEigen::new(s_r.clone()).eigenvalues;
     let (lo, hi) = (spectrum.min(), spectrum.max());
     if !(hi > 0.0 && lo > MIN_COVARIANCE_RCOND * hi) {
-        return Err(Error::Identify(format!(
-            "the residual covariance S_r is singular or nearly so (eigenvalues {lo:e} to {hi:e}): \
-             some sensor is predicted (almost) exactly by the others; smallest residual variances: {}",
-            smallest_variances(s_r, sensors)
-        )));
+        return Err(Error::identify(IdentifyErrorKind::SingularCovariance {
+            min: lo,
+            max: hi,
+            smallest: smallest_variances(s_r, sensors),
+        }));
     }
-    let chol = s_r.clone().cholesky().ok_or_else(|| {
-        Error::Identify("the residual covariance S_r is not positive definite".into())
-    })?;
+    let chol = s_r
+        .clone()
+        .cholesky()
+        .ok_or_else(|| Error::identify(IdentifyErrorKind::NotPositiveDefinite))?;
     let l = chol.l();
     let identity = DMatrix::<f64>::identity(n, n);
-    let l_inv = l.solve_lower_triangular(&identity).ok_or_else(|| {
-        Error::Identify("the Cholesky factor of S_r has a zero on its diagonal".into())
-    })?;
+    let l_inv = l
+        .solve_lower_triangular(&identity)
+        .ok_or_else(|| Error::identify(IdentifyErrorKind::ZeroCholeskyDiagonal))?;
     let b = w * w.transpose();
     let c = &l_inv * b * l_inv.transpose();
     let c = (&c + c.transpose()) * 0.5;
@@ -68,16 +69,18 @@ pub fn transform(s_r: &DMatrix<f64>, w: &DMatrix<f64>, sensors: &[String]) -> Re
     })
 }
 
-fn smallest_variances(s_r: &DMatrix<f64>, sensors: &[String]) -> String {
-    let mut v: Vec<(f64, &str)> = (0..s_r.nrows())
-        .map(|i| (s_r[(i, i)], sensors.get(i).map_or("?", |s| s.as_str())))
+fn smallest_variances(s_r: &DMatrix<f64>, sensors: &[String]) -> Vec<(String, f64)> {
+    let mut v: Vec<(String, f64)> = (0..s_r.nrows())
+        .map(|i| {
+            (
+                sensors.get(i).map_or("?", |s| s.as_str()).to_string(),
+                s_r[(i, i)],
+            )
+        })
         .collect();
-    v.sort_by(|a, b| a.0.total_cmp(&b.0));
-    v.iter()
-        .take(3)
-        .map(|(var, name)| format!("{name} {var:e}"))
-        .collect::<Vec<_>>()
-        .join(", ")
+    v.sort_by(|a, b| a.1.total_cmp(&b.1));
+    v.truncate(3);
+    v
 }
 
 #[cfg(test)]
@@ -138,12 +141,11 @@ mod tests {
     fn a_singular_s_r_is_reported_with_the_sensor() {
         let s_r = DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.0, 1e-20]);
         let w = DMatrix::identity(2, 2);
-        let msg = transform(&s_r, &w, &["alt".into(), "bcalt".into()])
-            .unwrap_err()
-            .to_string();
+        let e = transform(&s_r, &w, &["alt".into(), "bcalt".into()]).unwrap_err();
         assert!(
-            msg.contains("singular") && msg.contains("bcalt 1e-20"),
-            "{msg}"
+            matches!(e.identify_kind(), Some(IdentifyErrorKind::SingularCovariance { smallest, .. })
+                if smallest[0] == ("bcalt".to_string(), 1e-20) && smallest.len() == 2),
+            "{e:?}"
         );
     }
 }

@@ -5,7 +5,7 @@
 use aerofdi_core::Method;
 use plotters::prelude::*;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, FigureErrorKind, Result};
 use crate::evaluate::{Evaluation, FaultySensor};
 
 /// One colour per method, in [`Method::ALL`] order.
@@ -48,7 +48,7 @@ pub struct LineFigure<'a> {
 fn figure_error(name: &str) -> impl Fn(String) -> Error + '_ {
     move |message| Error::Figure {
         path: name.into(),
-        message,
+        kind: FigureErrorKind::Drawing { message },
     }
 }
 
@@ -204,7 +204,7 @@ pub fn rfre_svg(ev: &Evaluation, fault: &FaultySensor) -> Result<String> {
 /// Fig. 13–15: mean isolation delay against the amplitude (no point: nothing isolated).
 pub fn delay_svg(ev: &Evaluation, fault: &FaultySensor) -> Result<String> {
     let Some(online) = &ev.online else {
-        return Err(Error::Evaluate("no online campaign was run".into()));
+        return Err(Error::evaluate(EvaluateErrorKind::NoOnlineCampaign));
     };
     let window = ev.window_samples as f64 * ev.sample_time;
     let series = Method::ALL

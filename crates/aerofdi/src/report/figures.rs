@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, FigureErrorKind, Result};
 use crate::model::ModelFile;
 
 /// Colour of the training flights.
@@ -29,7 +29,7 @@ pub fn write_fit_figures(model: &ModelFile, model_path: &Path) -> Result<Vec<Pat
 fn figure_error(path: &Path) -> impl Fn(String) -> Error + '_ {
     move |message| Error::Figure {
         path: path.to_path_buf(),
-        message,
+        kind: FigureErrorKind::Drawing { message },
     }
 }
 
@@ -48,9 +48,9 @@ pub fn rmse_per_sensor(model: &ModelFile, path: &Path) -> Result<()> {
 /// A figure error of an SVG drawn in memory, renamed after the file it was meant for.
 fn relocate(e: Error, path: &Path) -> Error {
     match e {
-        Error::Figure { message, .. } => Error::Figure {
+        Error::Figure { kind, .. } => Error::Figure {
             path: path.to_path_buf(),
-            message,
+            kind,
         },
         other => other,
     }

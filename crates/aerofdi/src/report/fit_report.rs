@@ -13,7 +13,7 @@ use super::findings::NO_MODEL_RMSE;
 use super::{esc, figures, file_stem, inline};
 use crate::bridge::{ModelBuffers, core_error};
 use crate::data::Flight;
-use crate::error::{Error, Result};
+use crate::error::{Error, EvaluateErrorKind, FigureErrorKind, Result};
 use crate::model::{ModelFile, SizeRule};
 
 /// Bins of a residual histogram.
@@ -62,12 +62,13 @@ pub fn residuals(model: &ModelFile, flights: &[Flight]) -> Result<Vec<ResidualSt
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); n];
     for f in flights {
         if f.n_x != n || f.n_u != m {
-            return Err(Error::Evaluate(format!(
-                "{}: read with {} sensors and {} inputs, the model has {n} and {m}",
-                f.path.display(),
-                f.n_x,
-                f.n_u
-            )));
+            return Err(Error::evaluate(EvaluateErrorKind::FlightShape {
+                path: f.path.clone(),
+                n_x: f.n_x,
+                n_u: f.n_u,
+                n,
+                m,
+            }));
         }
         for k in f.used_indices() {
             let valid = core
@@ -209,7 +210,7 @@ pub fn histogram_svg(
 ) -> Result<String> {
     let err = |message: String| Error::Figure {
         path: format!("histogram-{}.svg", file_stem(name)).into(),
-        message,
+        kind: FigureErrorKind::Drawing { message },
     };
     let mut pooled: Vec<f64> = train
         .values

@@ -111,10 +111,10 @@ fn png_figures(figs: &[(String, String)], dir: &Path) -> Result<Vec<PathBuf>> {
 
 #[cfg(not(feature = "png"))]
 fn png_figures(_figs: &[(String, String)], dir: &Path) -> Result<Vec<PathBuf>> {
-    Err(Error::Output {
-        path: dir.join("png"),
-        message: "this build of aerofdi has no PNG support (cargo feature `png`)".into(),
-    })
+    Err(Error::output(
+        dir.join("png"),
+        crate::error::OutputErrorKind::NoPngSupport,
+    ))
 }
 
 /// A clickable figure: a thumbnail that a click turns into a large overlay (a hidden checkbox,

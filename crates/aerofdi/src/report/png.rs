@@ -8,7 +8,7 @@ use std::sync::{Arc, OnceLock};
 
 use resvg::{tiny_skia, usvg};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, FigureErrorKind, Result};
 
 /// Pixels per SVG unit: a 640 × 400 figure becomes 1280 × 800 pixels.
 pub const SCALE: f32 = 2.0;
@@ -33,33 +33,38 @@ fn fonts() -> Arc<usvg::fontdb::Database> {
 
 /// Rasterises one SVG figure (white background) into PNG bytes; `name` is used in errors.
 pub fn svg_to_png(svg: &str, name: &str) -> Result<Vec<u8>> {
-    let err = |message: String| Error::Figure {
+    let err = |kind: FigureErrorKind| Error::Figure {
         path: PathBuf::from(name),
-        message,
+        kind,
     };
     let options = usvg::Options {
         font_family: FAMILY.to_string(),
         fontdb: fonts(),
         ..usvg::Options::default()
     };
-    let tree = usvg::Tree::from_str(svg, &options)
-        .map_err(|e| err(format!("the SVG cannot be read for PNG: {e}")))?;
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|e| {
+        err(FigureErrorKind::SvgUnreadable {
+            message: e.to_string(),
+        })
+    })?;
     let size = tree.size();
     let (width, height) = (
         (size.width() * SCALE).ceil() as u32,
         (size.height() * SCALE).ceil() as u32,
     );
     let mut pixmap = tiny_skia::Pixmap::new(width, height)
-        .ok_or_else(|| err(format!("no {width} × {height} pixel image can be made")))?;
+        .ok_or_else(|| err(FigureErrorKind::NoPixmap { width, height }))?;
     pixmap.fill(tiny_skia::Color::WHITE);
     resvg::render(
         &tree,
         tiny_skia::Transform::from_scale(SCALE, SCALE),
         &mut pixmap.as_mut(),
     );
-    pixmap
-        .encode_png()
-        .map_err(|e| err(format!("PNG encoding failed: {e}")))
+    pixmap.encode_png().map_err(|e| {
+        err(FigureErrorKind::PngEncoding {
+            message: e.to_string(),
+        })
+    })
 }
 
 /// Writes `figures` (`(file name, SVG)`) as PNG files into `dir/png/`; returns their paths.
