@@ -14,6 +14,8 @@ mod rule;
 mod signal;
 mod validate;
 
+pub(crate) use validate::ConfigFault;
+
 pub use rule::{Comparison, Condition, RuleError, SampleRule};
 pub use signal::{DEFAULT_MAX_GAP_S, InputConfig, Resample, SensorConfig, SignalConfig, Source};
 

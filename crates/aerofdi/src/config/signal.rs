@@ -4,7 +4,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Allowed, ConfigErrorKind, Error, Result};
+use super::ConfigFault;
+use crate::error::{Allowed, ConfigErrorKind};
 
 /// How a signal's own samples are brought onto the common grid of a log (ULog, DataFlash).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -57,10 +58,10 @@ impl Source {
     }
 
     /// Checks the keys of the signal `name` of `table` (`sensors`, `inputs`, `signals`).
-    pub(super) fn validate(&self, table: &str, name: &str) -> Result<()> {
+    pub(super) fn validate(&self, table: &str, name: &str) -> std::result::Result<(), ConfigFault> {
         let key = |field: &str| format!("{table}.{name}.{field}");
         let out_of_range = |field: &str, value: f64, allowed: Allowed| {
-            Err(Error::config(
+            Err(ConfigFault::new(
                 key(field),
                 ConfigErrorKind::OutOfRange { value, allowed },
             ))
@@ -75,7 +76,10 @@ impl Source {
             return out_of_range("max_gap_s", self.max_gap_s, Allowed::PositiveSeconds);
         }
         if self.source.as_deref().is_some_and(|s| s.trim().is_empty()) {
-            return Err(Error::config(key("source"), ConfigErrorKind::EmptySource));
+            return Err(ConfigFault::new(
+                key("source"),
+                ConfigErrorKind::EmptySource,
+            ));
         }
         Ok(())
     }

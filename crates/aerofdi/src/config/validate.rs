@@ -8,8 +8,14 @@ impl Config {
     /// Checks the values that TOML types alone cannot. The error names no file
     /// ([`Error::in_config_file`] adds it).
     pub fn validate(&self) -> Result<()> {
+        self.check_values()
+            .map_err(|fault| Error::config(fault.key, fault.kind))
+    }
+
+    /// [`Config::validate`]'s check, its fault as the key and the kind.
+    pub(crate) fn check_values(&self) -> std::result::Result<(), ConfigFault> {
         let out_of_range = |key: &str, value: f64, allowed: Allowed| {
-            Err(Error::config(
+            Err(ConfigFault::new(
                 key,
                 ConfigErrorKind::OutOfRange { value, allowed },
             ))
@@ -19,7 +25,7 @@ impl Config {
             return out_of_range("data.sample_time", d.sample_time, Allowed::PositiveSeconds);
         }
         if self.sensors.len() < 2 {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "sensors",
                 ConfigErrorKind::TooFewSensors {
                     got: self.sensors.len(),
@@ -44,10 +50,10 @@ impl Config {
         let mut seen: Vec<&str> = vec![d.time_column.as_str()];
         for (table, name, source) in self.named_sources() {
             if name.is_empty() {
-                return Err(Error::config(table, ConfigErrorKind::EmptyName));
+                return Err(ConfigFault::new(table, ConfigErrorKind::EmptyName));
             }
             if seen.contains(&name) {
-                return Err(Error::config(
+                return Err(ConfigFault::new(
                     table,
                     ConfigErrorKind::DuplicateName {
                         name: name.to_string(),
@@ -71,7 +77,7 @@ impl Config {
         let st = &self.stepwise;
         let p_ok = |p: f64| p > 0.0 && p < 1.0;
         if !(p_ok(st.p_enter) && p_ok(st.p_remove) && st.p_enter < st.p_remove) {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "stepwise",
                 ConfigErrorKind::PValues {
                     p_enter: st.p_enter,
@@ -80,7 +86,10 @@ impl Config {
             ));
         }
         if st.max_steps == 0 {
-            return Err(Error::config("stepwise.max_steps", ConfigErrorKind::Zero));
+            return Err(ConfigFault::new(
+                "stepwise.max_steps",
+                ConfigErrorKind::Zero,
+            ));
         }
         let b = &self.bayes;
         if !(b.threshold > 0.0 && b.threshold < 1.0) {
@@ -129,7 +138,7 @@ impl Config {
             );
         }
         if det.persistence_n > aerofdi_core::MAX_WINDOW {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "detection.persistence_n",
                 ConfigErrorKind::TooLarge {
                     value: det.persistence_n,
@@ -138,7 +147,7 @@ impl Config {
             ));
         }
         if det.persistence_m == 0 || det.persistence_m > det.persistence_n {
-            return Err(Error::config(
+            return Err(ConfigFault::new(
                 "detection",
                 ConfigErrorKind::Persistence {
                     m: det.persistence_m,
@@ -147,5 +156,22 @@ impl Config {
             ));
         }
         Ok(())
+    }
+}
+
+/// A value of a configuration that is not valid: the key and what is wrong, as
+/// [`Error::Config`] has them (for errors that hold a configuration's fault, e.g. a model's).
+#[derive(Debug)]
+pub(crate) struct ConfigFault {
+    pub key: String,
+    pub kind: ConfigErrorKind,
+}
+
+impl ConfigFault {
+    pub(super) fn new(key: impl Into<String>, kind: ConfigErrorKind) -> Self {
+        ConfigFault {
+            key: key.into(),
+            kind,
+        }
     }
 }
