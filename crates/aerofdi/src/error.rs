@@ -518,8 +518,10 @@ pub enum DataErrorKind {
         last: Option<f64>,
         said_last: bool,
     },
-    /// The fault to inject is not valid; `detail` says why.
-    InvalidFault { detail: String },
+    /// The fault to inject is not valid; `error` says why.
+    InvalidFault {
+        error: crate::inject::FaultSpecError,
+    },
     /// No row of the faulty sensor `column` at or after the onset `at` has a value.
     NothingInjected { at: f64 },
 }
@@ -650,7 +652,7 @@ impl fmt::Display for DataMessage<'_> {
                 }
                 f.write_str(": nothing was triggered")
             }
-            DataErrorKind::InvalidFault { detail } => write!(f, "fault: {detail}"),
+            DataErrorKind::InvalidFault { error } => write!(f, "fault: {error}"),
             DataErrorKind::NothingInjected { at } => write!(
                 f,
                 "no row of `{column}` at or after t = {at} s has a value: nothing was injected"

@@ -47,29 +47,26 @@ pub struct FaultSpec {
 }
 
 impl FaultSpec {
-    /// Checks the shape's parameters.
-    pub fn validate(&self) -> std::result::Result<(), String> {
+    /// Checks the onset, the end and the shape's parameters.
+    pub fn validate(&self) -> std::result::Result<(), FaultSpecError> {
         let finite_positive = |v: f64| v.is_finite() && v > 0.0;
         if !self.at.is_finite() {
-            return Err(format!("onset time {} is not finite", self.at));
+            return Err(FaultSpecError::OnsetNotFinite { at: self.at });
         }
         if let Some(until) = self.until
             && until.partial_cmp(&self.at) != Some(std::cmp::Ordering::Greater)
         {
-            return Err(format!(
-                "the fault must end after it starts ({until} <= {})",
-                self.at
-            ));
+            return Err(FaultSpecError::EndsBeforeStart { at: self.at, until });
         }
         match self.shape {
             Shape::Step { amplitude } | Shape::Ramp { amplitude, .. } if !amplitude.is_finite() => {
-                Err(format!("amplitude {amplitude} is not finite"))
+                Err(FaultSpecError::AmplitudeNotFinite { amplitude })
             }
             Shape::Ramp { ramp_s, .. } if !finite_positive(ramp_s) => {
-                Err(format!("ramp duration {ramp_s} s must be positive"))
+                Err(FaultSpecError::RampNotPositive { ramp_s })
             }
             Shape::Noise { std, .. } if !finite_positive(std) => {
-                Err(format!("noise standard deviation {std} must be positive"))
+                Err(FaultSpecError::NoiseNotPositive { std })
             }
             Shape::Intermittent {
                 amplitude,
@@ -80,14 +77,40 @@ impl FaultSpec {
                 && duty > 0.0
                 && duty < 1.0) =>
             {
-                Err(format!(
-                    "intermittent fault needs a finite amplitude, a positive period and 0 < duty < 1 \
-                     (got {amplitude}, {period_s} s, {duty})"
-                ))
+                Err(FaultSpecError::Intermittent {
+                    amplitude,
+                    period_s,
+                    duty,
+                })
             }
             _ => Ok(()),
         }
     }
+}
+
+/// Why a [`FaultSpec`] cannot be injected.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum FaultSpecError {
+    #[error("onset time {at} is not finite")]
+    OnsetNotFinite { at: f64 },
+    #[error("the fault must end after it starts ({until} <= {at})")]
+    EndsBeforeStart { at: f64, until: f64 },
+    #[error("amplitude {amplitude} is not finite")]
+    AmplitudeNotFinite { amplitude: f64 },
+    #[error("ramp duration {ramp_s} s must be positive")]
+    RampNotPositive { ramp_s: f64 },
+    #[error("noise standard deviation {std} must be positive")]
+    NoiseNotPositive { std: f64 },
+    #[error(
+        "intermittent fault needs a finite amplitude, a positive period and 0 < duty < 1 \
+         (got {amplitude}, {period_s} s, {duty})"
+    )]
+    Intermittent {
+        amplitude: f64,
+        period_s: f64,
+        duty: f64,
+    },
 }
 
 /// What an injection changed.
@@ -108,7 +131,7 @@ pub fn inject_csv(
     time_column: &str,
     fault: &FaultSpec,
 ) -> Result<Injected> {
-    let invalid = |detail: String| Error::data(name, DataErrorKind::InvalidFault { detail });
+    let invalid = |error: FaultSpecError| Error::data(name, DataErrorKind::InvalidFault { error });
     let unreadable = |e: ::csv::Error| crate::data::unreadable(name, e);
     let not_written = |e: ::csv::Error| {
         Error::data(
@@ -133,7 +156,8 @@ pub fn inject_csv(
     let mut noise = match fault.shape {
         Shape::Noise { std, seed } => Some((
             Pcg64::seed_from_u64(seed),
-            Normal::new(0.0, std).map_err(|e| invalid(e.to_string()))?,
+            // `validate` refused a std that is not finite and positive, which is all `Normal` refuses.
+            Normal::new(0.0, std).map_err(|_| invalid(FaultSpecError::NoiseNotPositive { std }))?,
         )),
         _ => None,
     };
@@ -254,6 +278,72 @@ mod tests {
             .skip(1)
             .map(|l| l.split(',').nth(1).unwrap().to_string())
             .collect()
+    }
+
+    #[test]
+    fn an_invalid_fault_is_refused_with_its_kind_before_any_row_is_written() {
+        let kind = |shape: Shape, at: f64, until: Option<f64>| match run(shape, at, until) {
+            Err(Error::Data {
+                path,
+                kind: DataErrorKind::InvalidFault { error },
+                ..
+            }) => {
+                assert_eq!(path, Path::new("f.csv"));
+                error
+            }
+            other => panic!("{other:?}"),
+        };
+        let step = Shape::Step { amplitude: 1.0 };
+        assert_eq!(
+            kind(step, f64::NAN, None).to_string(),
+            "onset time NaN is not finite"
+        );
+        assert_eq!(
+            kind(step, 2.0, Some(2.0)),
+            FaultSpecError::EndsBeforeStart {
+                at: 2.0,
+                until: 2.0
+            }
+        );
+        assert!(matches!(
+            kind(
+                Shape::Step {
+                    amplitude: f64::INFINITY
+                },
+                0.0,
+                None
+            ),
+            FaultSpecError::AmplitudeNotFinite { .. }
+        ));
+        assert_eq!(
+            kind(
+                Shape::Ramp {
+                    amplitude: 1.0,
+                    ramp_s: 0.0
+                },
+                0.0,
+                None
+            ),
+            FaultSpecError::RampNotPositive { ramp_s: 0.0 }
+        );
+        assert_eq!(
+            kind(Shape::Noise { std: -1.0, seed: 1 }, 0.0, None),
+            FaultSpecError::NoiseNotPositive { std: -1.0 }
+        );
+        let e = kind(
+            Shape::Intermittent {
+                amplitude: 1.0,
+                period_s: 2.0,
+                duty: 1.0,
+            },
+            0.0,
+            None,
+        );
+        assert_eq!(
+            Error::data("f.csv", DataErrorKind::InvalidFault { error: e }).to_string(),
+            "f.csv: fault: intermittent fault needs a finite amplitude, a positive period and \
+             0 < duty < 1 (got 1, 2 s, 1)"
+        );
     }
 
     #[test]
