@@ -52,11 +52,12 @@ fn source_is_no_std_without_alloc() {
     }
 }
 
-#[test]
-fn dependency_graph_is_only_libm() {
+/// The core's normal dependencies with `features`, as (name, enabled features) pairs.
+fn dependency_graph(features: &[&str]) -> Vec<(String, String)> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
-    let out = Command::new(cargo)
+    let mut command = Command::new(cargo);
+    command
         .args([
             "tree",
             "--offline",
@@ -65,24 +66,49 @@ fn dependency_graph_is_only_libm() {
             "--prefix",
             "none",
             "--format",
-            "{p}",
+            "{p} [{f}]",
         ])
         .arg("--manifest-path")
         .arg(&manifest)
-        .args(["-p", "aerofdi-core"])
-        .output()
-        .expect("cargo tree runs");
+        .args(["-p", "aerofdi-core"]);
+    if !features.is_empty() {
+        command.args(["--features", &features.join(",")]);
+    }
+    let out = command.output().expect("cargo tree runs");
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8(out.stdout).unwrap();
-    let mut names: Vec<&str> = text
+    let mut packages: Vec<(String, String)> = text
         .lines()
-        .filter_map(|l| l.split_whitespace().next())
+        .filter_map(|l| {
+            let name = l.split_whitespace().next()?;
+            let features = l.rsplit_once('[')?.1.trim_end_matches(']');
+            Some((name.to_string(), features.to_string()))
+        })
         .collect();
-    names.sort_unstable();
-    names.dedup();
-    assert_eq!(names, ["aerofdi-core", "libm"], "{text}");
+    packages.sort_unstable();
+    packages.dedup();
+    packages
+}
+
+#[test]
+fn dependency_graph_is_only_libm() {
+    let names: Vec<String> = dependency_graph(&[]).into_iter().map(|(n, _)| n).collect();
+    assert_eq!(names, ["aerofdi-core", "libm"]);
+}
+
+#[test]
+fn the_serde_feature_adds_serde_without_std() {
+    let packages = dependency_graph(&["serde"]);
+    let names: Vec<&str> = packages.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, ["aerofdi-core", "libm", "serde", "serde_core"]);
+    for (name, features) in &packages {
+        assert!(
+            !features.split(',').any(|f| f == "std"),
+            "{name} is built with `std`: {features}"
+        );
+    }
 }
