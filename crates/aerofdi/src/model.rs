@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::config::{BayesConfig, Config, SampleRule, StepwiseConfig};
-use crate::error::{Error, ModelErrorKind, Result};
+use crate::data::Flight;
+use crate::error::{Error, EvaluateErrorKind, ModelErrorKind, Result};
 
 /// Value of the `format` key.
 pub const FORMAT: &str = "aerofdi-model";
@@ -164,6 +165,22 @@ impl ModelFile {
     /// Number of inputs n_u.
     pub fn n_u(&self) -> usize {
         self.inputs.len()
+    }
+
+    /// Whether `flight` has this model's sensors and inputs (as a flight read with another
+    /// configuration may not): an [`EvaluateErrorKind::FlightShape`] error naming it if not.
+    pub fn check_flight(&self, flight: &Flight) -> Result<()> {
+        let (n, m) = (self.n_x(), self.n_u());
+        if flight.n_x != n || flight.n_u != m {
+            return Err(Error::evaluate(EvaluateErrorKind::FlightShape {
+                path: flight.path.clone(),
+                n_x: flight.n_x,
+                n_u: flight.n_u,
+                n,
+                m,
+            }));
+        }
+        Ok(())
     }
 
     /// The model as pretty JSON (deterministic: same model, same bytes).

@@ -739,3 +739,29 @@ fn results_serialise_for_callers_that_keep_them() {
         Some(true)
     );
 }
+
+#[test]
+fn a_flight_of_another_shape_is_refused_by_the_campaign_and_the_fit_report() {
+    use aerofdi::error::EvaluateErrorKind;
+    let model = model();
+    let mut f = flight(200, 11);
+    let inputs = f.n_u;
+    f.u =
+        f.u.chunks(inputs)
+            .flat_map(|row| row[..inputs - 1].to_vec())
+            .collect();
+    f.n_u = inputs - 1;
+    let expected = EvaluateErrorKind::FlightShape {
+        path: f.path.clone(),
+        n_x: f.n_x,
+        n_u: inputs - 1,
+        n: model.n_x(),
+        m: model.n_u(),
+    };
+    let flights = [f];
+    let e = evaluate::evaluate(&model, &flights, &settings(), &|_| {}).unwrap_err();
+    assert_eq!(e.evaluate_kind(), Some(&expected), "{e}");
+    let e = aerofdi::report::fit_report::residuals(&model, &flights).unwrap_err();
+    assert_eq!(e.evaluate_kind(), Some(&expected), "{e}");
+    assert!(e.to_string().contains("the model has"), "{e}");
+}

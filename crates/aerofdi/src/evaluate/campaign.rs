@@ -30,15 +30,7 @@ pub fn evaluate(
         return Err(Error::evaluate(EvaluateErrorKind::NoFlight));
     }
     for f in flights {
-        if f.n_x != n || f.n_u != m {
-            return Err(Error::evaluate(EvaluateErrorKind::FlightShape {
-                path: f.path.clone(),
-                n_x: f.n_x,
-                n_u: f.n_u,
-                n,
-                m,
-            }));
-        }
+        model.check_flight(f)?;
     }
     if !(settings.window_s.is_finite() && settings.window_s > 0.0) {
         return Err(Error::evaluate(EvaluateErrorKind::Window {

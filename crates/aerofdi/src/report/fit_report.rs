@@ -13,7 +13,7 @@ use super::findings::NO_MODEL_RMSE;
 use super::{esc, figures, file_stem, inline};
 use crate::bridge::{ModelBuffers, core_error};
 use crate::data::Flight;
-use crate::error::{Error, EvaluateErrorKind, FigureErrorKind, Result};
+use crate::error::{Error, FigureErrorKind, Result};
 use crate::model::{ModelFile, SizeRule};
 
 /// Bins of a residual histogram.
@@ -61,15 +61,7 @@ pub fn residuals(model: &ModelFile, flights: &[Flight]) -> Result<Vec<ResidualSt
     let mut frame = aerofdi_core::Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
     let mut values: Vec<Vec<f64>> = vec![Vec::new(); n];
     for f in flights {
-        if f.n_x != n || f.n_u != m {
-            return Err(Error::evaluate(EvaluateErrorKind::FlightShape {
-                path: f.path.clone(),
-                n_x: f.n_x,
-                n_u: f.n_u,
-                n,
-                m,
-            }));
-        }
+        model.check_flight(f)?;
         for k in f.used_indices() {
             let valid = core
                 .load(&mut frame, f.x_row(k), f.u_row(k))
