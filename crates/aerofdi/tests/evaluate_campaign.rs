@@ -83,8 +83,9 @@ fn settings() -> Settings {
     }
 }
 
-/// The direct path: every used sample through the core with `r = r₀ − b + a·w_i`, `b` the bias
-/// the monitor tracks on the fault-free flight.
+/// The direct path: the model applied to the faulty flight itself, every used sample through the
+/// core (eq 6, 13–23) with the step added to the sensor's reading, `x_i + A`: no bias
+/// compensation and nothing taken from the fault-free flight (eq 48 as the paper defines it).
 struct Direct {
     isolations: Vec<Option<aerofdi_core::Isolation>>,
     /// The sample's two best errors are within 1e-9 relative (a near-tie).
@@ -102,31 +103,19 @@ fn direct(
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.model_storage();
     let core = buffers.prepare(&mut storage).unwrap();
-    let w = model.w();
-    let a = amplitude / model.sensors[i].std;
-    let (mut buf0, mut buf1) = (vec![0.0; Frame::len(n, m)], vec![0.0; Frame::len(n, m)]);
-    let mut frame0 = Frame::new(n, m, &mut buf0).unwrap();
-    let mut frame = Frame::new(n, m, &mut buf1).unwrap();
+    let mut buf = vec![0.0; Frame::len(n, m)];
+    let mut frame = Frame::new(n, m, &mut buf).unwrap();
     let mut errors = vec![0.0; n];
-    let mut r = vec![0.0; n];
+    let mut x = vec![0.0; n];
     let mut out = Direct {
         isolations: Vec::new(),
         near_tie: Vec::new(),
     };
-    // The bias the monitor tracks on the fault-free flight (zero without tracking).
-    let mut tracker_storage = buffers.monitor_storage();
-    let mut tracker = buffers
-        .monitor(Method::RbeTr, Activation::External, &mut tracker_storage)
-        .unwrap();
     for f in flights {
-        tracker.reset();
         for k in f.used_indices() {
-            core.load(&mut frame0, f.x_row(k), f.u_row(k)).unwrap();
-            for (j, rj) in r.iter_mut().enumerate() {
-                *rj = frame0.residual()[j] - tracker.bias()[j] + a * w[j * n + i];
-            }
-            tracker.step(f.x_row(k), f.u_row(k)).unwrap();
-            core.load_residual(&mut frame, &r).unwrap();
+            x.copy_from_slice(f.x_row(k));
+            x[i] += amplitude;
+            core.load(&mut frame, &x, f.u_row(k)).unwrap();
             let iso = core.isolate(method, &frame, &mut errors).unwrap();
             let mut sorted = errors.clone();
             sorted.sort_by(f64::total_cmp);
@@ -246,6 +235,33 @@ fn fip_and_rfre_equal_a_direct_count_on_a_small_flight() {
         ..settings()
     };
     check_offline_against_direct(&model, &flights, &s);
+}
+
+/// Eq 48–49 come from the faulty flight's own residuals: the bias tracker, which the online and
+/// end-to-end campaigns run causally, has no say in them.
+#[test]
+fn the_offline_campaign_does_not_depend_on_the_bias_tracker() {
+    let base = model();
+    let flights = [flight(400, 4), flight(300, 5)];
+    let s = Settings {
+        onsets: 4,
+        ..settings()
+    };
+    let reference = evaluate::evaluate(&base, &flights, &s, &|_| {}).unwrap();
+    for tau in [0.0, 0.5, 5.0] {
+        let mut other = base.clone();
+        other.config.detection.bias_time_constant_s = tau;
+        let ev = evaluate::evaluate(&other, &flights, &s, &|_| {}).unwrap();
+        assert_eq!(ev.offline, reference.offline, "bias time constant {tau} s");
+        for (a, b) in ev.faults.iter().zip(&reference.faults) {
+            assert_eq!(a.evaluation_residual, b.evaluation_residual);
+        }
+    }
+    // The setting is live: the end-to-end campaign, whose monitor tracks the bias, sees it.
+    let mut fast = base.clone();
+    fast.config.detection.bias_time_constant_s = 0.5;
+    let ev = evaluate::evaluate(&fast, &flights, &s, &|_| {}).unwrap();
+    assert_ne!(ev.online, reference.online);
 }
 
 #[test]

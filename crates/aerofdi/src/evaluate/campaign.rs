@@ -1,6 +1,11 @@
 //! Running the campaigns: [`evaluate`] injects the faults of its [`Settings`] into every
 //! evaluation flight through the projection identity, runs the offline, online and end-to-end
 //! campaigns and, when asked, measures the time per sample.
+//!
+//! The offline campaign scores the primary residuals of the faulty flight itself (eq 48–49):
+//! the fault is on from the first sample, so there is no fault-free stretch to learn a bias from,
+//! and no bias is compensated. Bias tracking is causal and belongs to the online campaign (the
+//! bias tracked up to the onset, then frozen) and to the end-to-end campaign (the monitor's own).
 
 use std::time::Instant;
 
@@ -96,7 +101,9 @@ pub fn evaluate(
             tracker
                 .step_residual(&res.raw[start..])
                 .map_err(core_error)?;
-            projections.push(&projector, &res.r0[start..])?;
+            // The offline campaign (eq 48–49) scores the flight's own residuals: no bias
+            // compensation, nothing learnt from a fault-free copy of the flight.
+            projections.push(&projector, &res.raw[start..])?;
             res.time.push(f.time[k]);
             res.row.push(k);
             res.starts.push(starts);
@@ -108,7 +115,8 @@ pub fn evaluate(
         let sigma = model.sensors[f.sensor].std;
         let values = || {
             residuals.iter().flat_map(|r| {
-                r.r0.chunks_exact(n)
+                r.raw
+                    .chunks_exact(n)
                     .map(|row| sigma * row[f.sensor])
                     .filter(|v| v.is_finite())
             })

@@ -57,10 +57,10 @@ pub struct FaultySensor {
     pub amplitudes: Vec<f64>,
     /// Fault-free residual standard deviation in the sensor's unit, `σ_i √S_r,ii` (training).
     pub residual_std: f64,
-    /// Mean and standard deviation of the fault-free residual `σ_i r_i` (after the monitor's
-    /// bias tracking) on the evaluation
-    /// flights, in the sensor's unit: a mean far from 0 (a bias between flights) shifts the FIP
-    /// curve, since a fault `A ≈ −mean` cancels it.
+    /// Mean and standard deviation of the fault-free primary residual `σ_i r_i` on the
+    /// evaluation flights (no bias compensation: what the offline campaign scores), in the
+    /// sensor's unit: a mean far from 0 (a bias between flights) shifts the FIP curve, since a
+    /// fault `A ≈ −mean` cancels it.
     pub evaluation_residual: (f64, f64),
 }
 
