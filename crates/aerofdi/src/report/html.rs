@@ -325,7 +325,8 @@ fn provenance(h: &mut String, ev: &Evaluation, model: &ModelFile, csv: &[String]
             "faults",
             format!(
                 "{} amplitudes per sensor, linspace(−A_M, A_M); offline: a step on every used \
-                 sample (§8). {}",
+                 sample (§8), scored on the faulty flight's own residuals (no bias \
+                 compensation). {}",
                 s.amplitudes,
                 faults.join("; ")
             ),
