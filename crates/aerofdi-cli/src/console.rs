@@ -1,6 +1,7 @@
 //! Standard output that a closed pipe does not crash: `aerofdi fit … | head -1` must end quietly.
 //! Once stdout is closed, further output is dropped and the command finishes its work (its
-//! files are still written); any other write error is an error.
+//! files are still written); any other write error is an error. Lines on standard error
+//! (progress, notes) go through [`note`]: a closed or full stderr drops them, never a panic.
 
 use std::io::Write;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -23,6 +24,11 @@ pub fn write(args: std::fmt::Arguments) -> anyhow::Result<()> {
     }
 }
 
+/// Writes a line to stderr, dropping it when stderr cannot be written (see the module docs).
+pub fn write_note(args: std::fmt::Arguments) {
+    let _ = writeln!(std::io::stderr().lock(), "{args}");
+}
+
 /// `println!` that returns `anyhow::Result<()>` and treats a closed stdout as done (see
 /// [`write`]).
 macro_rules! say {
@@ -34,4 +40,11 @@ macro_rules! say {
     };
 }
 
-pub(crate) use say;
+/// `eprintln!` that never panics: a line on stderr, dropped when stderr cannot be written.
+macro_rules! note {
+    ($($arg:tt)*) => {
+        $crate::console::write_note(format_args!($($arg)*))
+    };
+}
+
+pub(crate) use {note, say};

@@ -40,7 +40,8 @@ enum Command {
 }
 
 fn main() -> anyhow::Result<()> {
-    // Ctrl-C: remove the outputs being written (previous complete ones stay) and exit 130.
+    // Ctrl-C, and SIGTERM or SIGHUP (what `timeout`, systemd and a closed terminal send): remove
+    // the outputs being written (previous complete ones stay) and exit 130.
     ctrlc::set_handler(|| {
         let _ = writeln!(std::io::stderr(), "interrupted: partial outputs removed");
         aerofdi::output::remove_temporaries_and_exit(130)

@@ -712,3 +712,229 @@ fn evaluate_png_writes_every_figure_as_png_beside_its_svg() {
     assert!(run.status.success(), "{}", text(&run.stderr));
     assert!(!d.join("plain/png").exists());
 }
+
+/// Runs `args` in `d` with stderr (and, with `stdout_full`, stdout too) on `/dev/full`.
+fn with_full_streams(d: &Path, args: &[&str], stdout_full: bool) -> std::process::ExitStatus {
+    let full = || std::fs::OpenOptions::new().write(true).open("/dev/full");
+    let stdout = if stdout_full {
+        std::process::Stdio::from(full().unwrap())
+    } else {
+        std::process::Stdio::null()
+    };
+    Command::new(env!("CARGO_BIN_EXE_aerofdi"))
+        .current_dir(d)
+        .args(args)
+        .stdout(stdout)
+        .stderr(full().unwrap())
+        .status()
+        .unwrap()
+}
+
+/// Progress and notes on a full stderr are dropped, never a panic (exit 101); a full stdout is an
+/// error of the command (exit 1), also never a panic.
+#[test]
+fn a_full_stderr_or_stdout_never_panics() {
+    if !Path::new("/dev/full").exists() {
+        println!("skipped: no /dev/full on this machine");
+        return;
+    }
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let commands: Vec<Vec<&str>> = vec![
+        vec![
+            "fit",
+            "--config",
+            "c.toml",
+            "--train",
+            "train.csv",
+            "--out",
+            "m2.json",
+        ],
+        evaluate_args("r", &["val.csv"]),
+        vec![
+            "inject",
+            "--sensor",
+            "a",
+            "--amplitude",
+            "0.5",
+            "--at",
+            "150",
+            "--input",
+            "val.csv",
+            "--output",
+            "bad.csv",
+        ],
+        vec![
+            "monitor",
+            "--model",
+            "m.json",
+            "--input",
+            "val.csv",
+            "--summary",
+        ],
+        vec!["export", "--model", "m.json", "--c", "c-out"],
+        vec!["inspect", "val.csv"],
+        vec!["simulate", "--out", "sim", "--flights", "1", "--train", "1"],
+    ];
+    for args in &commands {
+        let status = with_full_streams(d, args, false);
+        assert_eq!(status.code(), Some(0), "{args:?} with a full stderr");
+        let status = with_full_streams(d, args, true);
+        assert_ne!(
+            status.code(),
+            Some(101),
+            "{args:?} with a full stdout panicked"
+        );
+    }
+}
+
+/// Times may be negative (a flight whose clock starts below zero): the parser accepts them and
+/// the command decides.
+#[test]
+fn negative_times_are_accepted_by_the_parser() {
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let out = aerofdi(
+        d,
+        &[
+            "monitor",
+            "--model",
+            "m.json",
+            "--input",
+            "val.csv",
+            "--summary",
+            "--trigger-at",
+            "-5",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let out = aerofdi(
+        d,
+        &[
+            "inject",
+            "--sensor",
+            "a",
+            "--amplitude",
+            "0.5",
+            "--at",
+            "-5",
+            "--until",
+            "-1",
+            "--input",
+            "val.csv",
+            "--output",
+            "neg.csv",
+        ],
+    );
+    let stderr = text(&out.stderr);
+    assert!(!stderr.contains("unexpected argument"), "{stderr}");
+    // A negative window reaches the campaign's own check, which names it.
+    let mut args = evaluate_args("r", &["val.csv"]);
+    args.extend(["--window-s", "-5"]);
+    let out = aerofdi(d, &args);
+    let stderr = text(&out.stderr);
+    assert!(!out.status.success());
+    assert!(!stderr.contains("unexpected argument"), "{stderr}");
+    assert!(stderr.contains("-5"), "{stderr}");
+}
+
+/// Two sensors whose names differ only in characters a file name cannot hold get figures of
+/// their own.
+#[test]
+fn sensors_whose_names_sanitise_alike_never_share_a_figure() {
+    let dir = workspace();
+    let d = dir.path();
+    let config = CONFIG
+        .replace("name = \"a\"", "name = \"a.b\"\nsource = \"a\"")
+        .replace(
+            "name = \"b\"\n",
+            "name = \"a_b\"\nsource = \"b\"\nmax_fault = 1.0\n",
+        );
+    std::fs::write(d.join("c.toml"), config).unwrap();
+    fit_model(d);
+    let run = aerofdi(d, &evaluate_args("r", &["val.csv"]));
+    assert!(run.status.success(), "{}", text(&run.stderr));
+    let figures: Vec<String> = std::fs::read_dir(d.join("r"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with("fip-"))
+        .collect();
+    assert_eq!(figures.len(), 2, "{figures:?}");
+}
+
+/// Whatever the model's name holds, `export --c` writes C that compiles with -Wall -Werror.
+#[test]
+fn exported_c_compiles_whatever_the_names_hold() {
+    let Some(cc) = ["cc", "gcc", "clang"].into_iter().find(|c| {
+        Command::new(c)
+            .arg("--version")
+            .output()
+            .is_ok_and(|o| o.status.success())
+    }) else {
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "no C compiler in CI"
+        );
+        println!("skipped: no C compiler");
+        return;
+    };
+    let dir = workspace();
+    let d = dir.path();
+    let config = CONFIG.replace(
+        "name = \"cli-test\"",
+        "name = \"x */ /* ??/ ??= \\\\ \\\" \\t end\"",
+    );
+    std::fs::write(d.join("c.toml"), config).unwrap();
+    fit_model(d);
+    let out = aerofdi(d, &["export", "--model", "m.json", "--c", "c-out"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let include = Path::new(env!("CARGO_MANIFEST_DIR")).join("../aerofdi-ffi/include");
+    let compiled = Command::new(cc)
+        .current_dir(d)
+        .args([
+            "-std=c99",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-c",
+            "c-out/aerofdi_model.c",
+            "-o",
+        ])
+        .arg(d.join("model.o"))
+        .arg("-I")
+        .arg(&include)
+        .arg("-I")
+        .arg(d.join("c-out"))
+        .output()
+        .unwrap();
+    assert!(compiled.status.success(), "{}", text(&compiled.stderr));
+}
+
+/// A huge fault amplitude draws its figures (clamped axes) and ends, never a hang.
+#[test]
+fn an_absurd_max_fault_ends_with_figures_not_a_hang() {
+    let dir = workspace();
+    let d = dir.path();
+    fit_model(d);
+    let mut args = evaluate_args("r", &["val.csv"]);
+    args.extend(["--max-fault", "a=1e308"]);
+    let mut child = Command::new(env!("CARGO_BIN_EXE_aerofdi"))
+        .current_dir(d)
+        .args(&args)
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if started.elapsed().as_secs() > 120 {
+            let _ = child.kill();
+            panic!("evaluate --max-fault a=1e308 still running after 120 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().unwrap();
+    assert_ne!(out.status.code(), Some(101), "{}", text(&out.stderr));
+}

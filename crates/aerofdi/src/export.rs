@@ -386,9 +386,21 @@ fn c_string(text: &str) -> String {
     c
 }
 
-/// `text` for a C comment: no `*/`, one line.
+/// `text` for a C comment that compiles with `-Wall -Werror`: one line of printable characters
+/// (control characters become spaces), no `*/` (it would end the comment), no `/*` (`-Wcomment`)
+/// and no `??` (a trigraph, `-Wtrigraphs`): a space goes between the two characters of each.
 fn comment_safe(text: &str) -> String {
-    text.replace("*/", "* /").replace(['\n', '\r'], " ")
+    let mut out = String::with_capacity(text.len());
+    let mut previous = ' ';
+    for c in text.chars() {
+        let c = if c.is_control() { ' ' } else { c };
+        if matches!((previous, c), ('*', '/') | ('/', '*') | ('?', '?')) {
+            out.push(' ');
+        }
+        out.push(c);
+        previous = c;
+    }
+    out
 }
 
 #[cfg(test)]
@@ -427,6 +439,10 @@ mod tests {
         // °: UTF-8 C2 B0.
         assert_eq!(c_string("°C\n"), "\"\\302\\260C\\012\"");
         assert_eq!(comment_safe("a */ b\nc"), "a * / b c");
+        assert_eq!(
+            comment_safe("/*/ ??/ ???= \t\u{7}x"),
+            "/ * / ? ?/ ? ? ?=   x"
+        );
     }
 
     #[test]

@@ -7,7 +7,7 @@ use std::time::Instant;
 use aerofdi::output::{StagedDir, refuse_inputs_in_dir};
 
 use crate::cmd::evaluate::CampaignArgs;
-use crate::console::say;
+use crate::console::{note, say};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -47,7 +47,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         &flights,
         args.validate_count,
         &settings,
-        &|stage| eprintln!("{stage}"),
+        &|stage| note!("{stage}"),
     )?;
     // The folder is written whole: an interrupted run leaves the previous one (or none).
     let staged = StagedDir::new(&args.out)?;

@@ -40,7 +40,7 @@ pub struct CampaignArgs {
     #[arg(long, default_value_t = 10)]
     pub onsets: usize,
     /// Observation window after an onset, seconds.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub window_s: f64,
     /// Skip the online and end-to-end campaigns, the false alarms and the belief traces.
     #[arg(long)]

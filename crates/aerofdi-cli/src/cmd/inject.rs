@@ -7,6 +7,8 @@ use aerofdi::inject::{FaultSpec, Shape, inject_csv};
 use aerofdi::output::{StagedFile, refuse_inputs};
 use anyhow::{Context, bail};
 
+use crate::console::note;
+
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum ShapeName {
     /// x + A from the onset on (eq 9).
@@ -39,18 +41,18 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub at: f64,
     /// End of the fault (exclusive); default: the end of the flight.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub until: Option<f64>,
     #[arg(long, value_enum, default_value = "step")]
     pub shape: ShapeName,
     /// Ramp duration, seconds.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub ramp_s: f64,
     /// Intermittent period, seconds.
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, default_value_t = 10.0, allow_negative_numbers = true)]
     pub period_s: f64,
     /// Intermittent duty cycle, share of the period with the fault on.
-    #[arg(long, default_value_t = 0.5)]
+    #[arg(long, default_value_t = 0.5, allow_negative_numbers = true)]
     pub duty: f64,
     /// Seed of the noise shape.
     #[arg(long, default_value_t = 1)]
@@ -116,7 +118,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", args.output.display()))?;
     drop(writer);
     staged.commit()?;
-    eprintln!(
+    note!(
         "{}: {} rows of `{}` faulty from t = {} s",
         args.output.display(),
         injected.faulty_rows,

@@ -24,7 +24,7 @@ pub struct Args {
     pub summary: bool,
     /// Start the Bayesian bank at this time (ideal detection, as in the paper) instead of at the
     /// first detector alarm.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub trigger_at: Option<f64>,
 }
 

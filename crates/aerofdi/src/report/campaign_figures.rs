@@ -5,6 +5,7 @@
 use aerofdi_core::Method;
 use plotters::prelude::*;
 
+use super::figures::{axis, within};
 use crate::error::{Error, EvaluateErrorKind, FigureErrorKind, Result};
 use crate::evaluate::{Evaluation, FaultySensor};
 
@@ -61,12 +62,13 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
         root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
         let (x0, x1) = fig.x_range;
         let (y0, y1) = fig.y_range;
+        let (xr, yr) = (axis(x0, x1), axis(y0, y1));
         let mut chart = ChartBuilder::on(&root)
             .caption(fig.title, ("sans-serif", 16))
             .margin(12)
             .x_label_area_size(38)
             .y_label_area_size(55)
-            .build_cartesian_2d(x0..x1, y0..y1)
+            .build_cartesian_2d(xr.clone(), yr.clone())
             .map_err(|e| err(e.to_string()))?;
         chart
             .configure_mesh()
@@ -79,9 +81,9 @@ pub fn line_svg(fig: &LineFigure<'_>) -> Result<String> {
             let mut segments: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
             for &(x, y) in &s.points {
                 match y {
-                    Some(y) if y.is_finite() => {
+                    Some(y) if y.is_finite() && x.is_finite() => {
                         if let Some(seg) = segments.last_mut() {
-                            seg.push((x, y.clamp(y0, y1)));
+                            seg.push((within(&xr, x), within(&yr, y)));
                         }
                     }
                     _ => segments.push(Vec::new()),

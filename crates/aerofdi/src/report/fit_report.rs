@@ -222,6 +222,9 @@ pub fn histogram_svg(
     if hi <= lo {
         (lo, hi) = (lo - 1.0, hi + 1.0);
     }
+    // Huge or non-finite residuals: bins on a range plotters can draw (see `figures::axis`).
+    let range = figures::axis(lo, hi);
+    let (lo, hi) = (range.start, range.end);
     let width = (hi - lo) / BINS as f64;
     let density = |s: &ResidualStats| {
         let mut counts = vec![0usize; BINS];
@@ -238,12 +241,14 @@ pub fn histogram_svg(
             .collect::<Vec<f64>>()
     };
     let (dt, dv) = (density(train), density(validate));
-    let top = dt
-        .iter()
-        .chain(&dv)
-        .fold(0.0f64, |a, &b| a.max(b))
-        .max(1e-12)
-        * 1.1;
+    let top = figures::axis(
+        0.0,
+        dt.iter()
+            .chain(&dv)
+            .fold(0.0f64, |a, &b| a.max(b))
+            .max(1e-12)
+            * 1.1,
+    );
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (420, 280)).into_drawing_area();
@@ -258,7 +263,7 @@ pub fn histogram_svg(
             .margin(8)
             .x_label_area_size(32)
             .y_label_area_size(50)
-            .build_cartesian_2d(lo..hi, 0.0..top)
+            .build_cartesian_2d(lo..hi, top.clone())
             .map_err(|e| err(e.to_string()))?;
         chart
             .configure_mesh()
@@ -276,8 +281,8 @@ pub fn histogram_svg(
                 .iter()
                 .enumerate()
                 .flat_map(|(k, &d)| {
-                    let x0 = lo + k as f64 * width;
-                    [(x0, d), (x0 + width, d)]
+                    let (x0, d) = (lo + k as f64 * width, figures::within(&top, d));
+                    [(x0, d), ((x0 + width).min(hi), d)]
                 })
                 .collect();
             chart

@@ -23,17 +23,26 @@ pub(crate) fn esc(s: &str) -> String {
         .replace('"', "&quot;")
 }
 
-/// A sensor name made safe for a file name and an HTML id.
+/// A sensor name made safe for a file name and an HTML id, and unique: a name of ASCII letters,
+/// digits, `-` and `_` is its own stem; any other has those characters kept, the rest replaced by
+/// `_`, and `.` and the XXH64 of the name appended, so that `a.b` and `a_b` never share a figure
+/// (a safe name has no `.`, so it cannot meet a replaced one).
 pub(crate) fn file_stem(name: &str) -> String {
-    name.chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect()
+    let safe = |c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_';
+    if !name.is_empty() && name.chars().all(safe) {
+        return name.to_string();
+    }
+    let mut kept: String = name
+        .chars()
+        .map(|c| if safe(c) { c } else { '_' })
+        .collect();
+    if kept.is_empty() {
+        kept.push('_');
+    }
+    format!(
+        "{kept}.{:016x}",
+        twox_hash::XxHash64::oneshot(0, name.as_bytes())
+    )
 }
 
 /// An SVG document without its XML declaration, for inlining.
@@ -131,4 +140,30 @@ pub fn fit_tables(model: &ModelFile) -> String {
         );
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::file_stem;
+
+    #[test]
+    fn file_stems_are_safe_and_unique() {
+        assert_eq!(file_stem("vane_AOA"), "vane_AOA");
+        assert_eq!(file_stem("a-b_9"), "a-b_9");
+        let names = ["a.b", "a_b", "a/b", "a b", "a\u{b0}b", "", "..", "a_b.0"];
+        let stems: Vec<String> = names.iter().map(|n| file_stem(n)).collect();
+        for (k, stem) in stems.iter().enumerate() {
+            assert!(
+                !stem.is_empty()
+                    && stem
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+                    && !stem.starts_with('.'),
+                "{stem:?}"
+            );
+            for other in &stems[k + 1..] {
+                assert_ne!(stem, other);
+            }
+        }
+    }
 }
