@@ -66,7 +66,7 @@ pub fn is_broken_pipe(e: &anyhow::Error) -> bool {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Demo(args) => cmd::demo::run(args),
-        Command::Simulate(args) => cmd::simulate::run(args).map(|_| ()),
+        Command::Simulate(args) => cmd::simulate::run(args),
         Command::Fit(args) => cmd::fit::run(args),
         Command::Monitor(args) => cmd::monitor::run(args),
         Command::Inject(args) => cmd::inject::run(args),

@@ -65,7 +65,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             fold.plan.test + 1,
             fold.test.display()
         )?;
-        crate::cmd::evaluate::print_endtoend(&fold.evaluation)?;
+        crate::cmd::evaluate::print_summary(&fold.evaluation)?;
     }
     say!("\nwrote {} files in {}", files.len(), args.out.display())?;
     Ok(())

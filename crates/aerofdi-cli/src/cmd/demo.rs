@@ -1,4 +1,6 @@
-//! `aerofdi demo`: the whole method on the built-in data set — simulate, fit, evaluate, report.
+//! `aerofdi demo`: the whole method on the built-in data set — simulate, fit, evaluate, report —
+//! told in one screen: a line per step, the sensor × method summary table, where the report is
+//! and what to try next. The long tables are in the report and its CSV files.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -19,28 +21,24 @@ pub struct Args {
     pub seed: u64,
 }
 
-fn step(title: &str) -> anyhow::Result<Instant> {
-    say!("\n== {title}")?;
-    Ok(Instant::now())
-}
-
-fn done(started: Instant) -> anyhow::Result<()> {
-    say!("   ({:.1} s)", started.elapsed().as_secs_f64())
-}
-
 pub fn run(args: Args) -> anyhow::Result<()> {
     let total = Instant::now();
     let data = args.out.join("data");
-    let started = step("1/3 simulate 9 flights of a Tecnam P92-class aircraft (aerofdi-sim)")?;
-    let summary = simulate::run(simulate::Args {
+    say!("aerofdi demo: the method of Cartocci et al. (2021) on a simulated light aircraft")?;
+    let (summary, seconds) = simulate::simulate(simulate::Args {
         out: data.clone(),
         seed: args.seed,
         flights: 9,
         train: 5,
     })?;
-    done(started)?;
+    say!(
+        "1/3 simulate  {} flights of a Tecnam P92-class aircraft, {:.0} min training and {:.0} min \
+         validation, {seconds:.1} s",
+        summary.files.len(),
+        summary.total_duration_s(Role::Train) / 60.0,
+        summary.total_duration_s(Role::Validate) / 60.0,
+    )?;
 
-    let started = step("2/3 fit the sensor models on the training flights (§7)")?;
     let flights = |role: Role| -> Vec<PathBuf> {
         summary
             .files
@@ -49,34 +47,69 @@ pub fn run(args: Args) -> anyhow::Result<()> {
             .map(|f| f.path.clone())
             .collect()
     };
-    let model = args.out.join("model.json");
-    fit::run(fit::Args {
+    let fitted = fit::fit(fit::Args {
         config: summary.config.clone(),
         train: flights(Role::Train),
         validate: flights(Role::Validate),
-        out: model.clone(),
+        out: args.out.join("model.json"),
     })?;
-    done(started)?;
+    let rmse: Vec<f64> = fitted
+        .model
+        .selection
+        .iter()
+        .filter_map(|s| s.validation_rmse)
+        .collect();
+    let (lo, hi) = rmse
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    say!(
+        "2/3 fit       {} sensor models on {} samples (§7), validation RMSE {lo:.2}–{hi:.2}, {:.1} s",
+        fitted.model.n_x(),
+        fit::used(&fitted.train),
+        fitted.load_s + fitted.fit_s
+    )?;
 
-    finish(&args.out, &model, &flights(Role::Validate), total)
+    finish(&args.out, &fitted.out, &flights(Role::Validate), total)
 }
 
 fn finish(out: &Path, model: &Path, validation: &[PathBuf], total: Instant) -> anyhow::Result<()> {
-    let started =
-        step("3/3 fault-injection campaigns on the validation flights (§8–9) and report")?;
     let report = out.join("report");
-    evaluate::run(evaluate::Args {
+    let e = evaluate::evaluate(evaluate::Args {
         model: model.to_path_buf(),
         flights: validation.to_vec(),
         out: report.clone(),
         png: false,
         campaign: evaluate::CampaignArgs::default(),
     })?;
-    done(started)?;
+    let settings = &e.evaluation.settings;
     say!(
-        "\ndemo finished in {:.1} s; open {}",
+        "3/3 evaluate  steps on {} validation flights, {} amplitudes, {} onsets each (§8–9), {:.1} s",
+        e.flights.len(),
+        settings.amplitudes,
+        settings.onsets,
+        e.total_s
+    )?;
+    say!()?;
+    evaluate::print_summary(&e.evaluation)?;
+    say!()?;
+    say!("offline: share of samples isolated (eq 48) on the faulty flights' own residuals")?;
+    say!(
+        "end to end: the monitor's own detector and bank, first declaration within {} s",
+        settings.window_s
+    )?;
+    say!(
+        "demo finished in {:.1} s; report: {}",
         total.elapsed().as_secs_f64(),
         report.join("report.html").display()
+    )?;
+    say!(
+        "next: aerofdi monitor --model {} --input {} --summary",
+        model.display(),
+        validation
+            .first()
+            .map_or("FLIGHT.csv".into(), |p| p.display().to_string())
     )?;
     Ok(())
 }

@@ -102,7 +102,68 @@ impl CampaignArgs {
     }
 }
 
+/// What `evaluate` did: the campaigns' results, the flights and where the report went.
+pub struct Evaluated {
+    pub model: aerofdi::ModelFile,
+    pub evaluation: aerofdi::evaluate::Evaluation,
+    pub flights: Vec<aerofdi::Flight>,
+    pub files: usize,
+    pub out: PathBuf,
+    pub load_s: f64,
+    pub report_s: f64,
+    pub total_s: f64,
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let e = evaluate(args)?;
+    let samples: usize = e.flights.iter().map(|f| f.used_rows()).sum();
+    say!(
+        "{} evaluation flight(s), {samples} used samples, loaded in {:.3} s",
+        e.flights.len(),
+        e.load_s
+    )?;
+    for f in &e.flights {
+        say!("{}", f.segments_summary(e.model.config.data.segment_gap_s))?;
+    }
+    say!(
+        "{} sensor(s) x {} amplitudes x {} methods",
+        e.evaluation.faults.len(),
+        e.evaluation.settings.amplitudes,
+        aerofdi_core::Method::COUNT
+    )?;
+    if let Some(t) = &e.evaluation.timings {
+        say!(
+            "projections {:.3} s, offline campaign {:.3} s{}{}",
+            t.projections_s,
+            t.offline_s,
+            t.online_s
+                .map_or(String::new(), |s| format!(", online campaign {s:.3} s")),
+            t.endtoend_s
+                .map_or(String::new(), |s| format!(", end-to-end campaign {s:.3} s"))
+        )?;
+    }
+    print_summary(&e.evaluation)?;
+    say!(
+        "report (figures, CSV and HTML) written in {:.3} s",
+        e.report_s
+    )?;
+    say!("campaigns and report in {:.3} s", e.total_s)?;
+    say!("wrote {} files in {}", e.files, e.out.display())?;
+    say!("report: {}", e.out.join("report.html").display())?;
+    Ok(())
+}
+
+/// The sensor × method summary of `evaluation` (the report's first table) as text.
+pub fn print_summary(evaluation: &aerofdi::evaluate::Evaluation) -> anyhow::Result<()> {
+    let summary = aerofdi::report::findings::summary(evaluation);
+    crate::console::write(format_args!(
+        "{}",
+        aerofdi::report::summary_table::text(&summary)
+    ))
+}
+
+/// Runs the campaigns and writes the report; prints nothing.
+pub fn evaluate(args: Args) -> anyhow::Result<Evaluated> {
     let model = aerofdi::ModelFile::read(&args.model)?;
     let settings = args.campaign.settings()?;
     let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
@@ -138,80 +199,14 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let report_s = reporting.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let total_s = started.elapsed().as_secs_f64();
-
-    let samples: usize = flights.iter().map(|f| f.used_rows()).sum();
-    say!(
-        "{} evaluation flight(s), {samples} used samples, loaded in {load_s:.3} s",
-        flights.len()
-    )?;
-    for f in &flights {
-        say!("{}", f.segments_summary(model.config.data.segment_gap_s))?;
-    }
-    say!(
-        "{} sensor(s) x {} amplitudes x {} methods",
-        evaluation.faults.len(),
-        settings.amplitudes,
-        aerofdi_core::Method::COUNT
-    )?;
-    if let Some(t) = &evaluation.timings {
-        say!(
-            "projections {:.3} s, offline campaign {:.3} s{}{}",
-            t.projections_s,
-            t.offline_s,
-            t.online_s
-                .map_or(String::new(), |s| format!(", online campaign {s:.3} s")),
-            t.endtoend_s
-                .map_or(String::new(), |s| format!(", end-to-end campaign {s:.3} s"))
-        )?;
-    }
-    print_endtoend(&evaluation)?;
-    say!("report (figures, CSV and HTML) written in {report_s:.3} s")?;
-    say!("campaigns and report in {total_s:.3} s")?;
-    say!("wrote {} files in {}", files.len(), args.out.display())?;
-    say!("report: {}", args.out.join("report.html").display())?;
-    Ok(())
-}
-
-/// The end-to-end results at ±A_M and the false alarms, one line per sensor and method.
-pub fn print_endtoend(evaluation: &aerofdi::evaluate::Evaluation) -> anyhow::Result<()> {
-    let (Some(points), Some(alarms)) = (&evaluation.endtoend, &evaluation.false_alarms) else {
-        return Ok(());
-    };
-    say!("end-to-end at -A_M / +A_M (correct first declarations, mean delay):")?;
-    for fault in &evaluation.faults {
-        for alarm in alarms {
-            let at = |a: f64| {
-                points
-                    .iter()
-                    .find(|p| {
-                        p.method == alarm.method && p.sensor == fault.sensor && p.amplitude == a
-                    })
-                    .map_or("-".to_string(), |p| {
-                        format!(
-                            "{:5.1} % ({})",
-                            p.correct_percent(),
-                            p.mean_delay_s().map_or("-".into(), |d| format!("{d:.2} s"))
-                        )
-                    })
-            };
-            say!(
-                "  {:<16} {:<8} {} / {}",
-                fault.name,
-                alarm.method.as_str(),
-                at(-fault.max_fault),
-                at(fault.max_fault)
-            )?;
-        }
-    }
-    for alarm in alarms {
-        say!(
-            "  false alarms {:<8} {:.2} h: {} detections, {} declarations ({:.2} per hour)",
-            alarm.method.as_str(),
-            alarm.flight_hours,
-            alarm.detections,
-            alarm.declarations,
-            alarm.declarations_per_hour()
-        )?;
-    }
-    Ok(())
+    Ok(Evaluated {
+        model,
+        evaluation,
+        flights,
+        files: files.len(),
+        out: args.out,
+        load_s,
+        report_s,
+        total_s,
+    })
 }

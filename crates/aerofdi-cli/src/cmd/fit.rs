@@ -24,7 +24,53 @@ pub struct Args {
     pub out: PathBuf,
 }
 
+/// What `fit` did: the model and where it and its figures and report went, the flights it read
+/// and how long reading and fitting took.
+pub struct Fitted {
+    pub model: aerofdi::ModelFile,
+    pub out: PathBuf,
+    pub figures: Vec<PathBuf>,
+    pub report: PathBuf,
+    pub train: Vec<aerofdi::Flight>,
+    pub validate: Vec<aerofdi::Flight>,
+    pub load_s: f64,
+    pub fit_s: f64,
+}
+
 pub fn run(args: Args) -> anyhow::Result<()> {
+    let fitted = fit(args)?;
+    crate::console::write(format_args!(
+        "{}",
+        aerofdi::report::fit_tables(&fitted.model)
+    ))?;
+    say!()?;
+    let gap = fitted.model.config.data.segment_gap_s;
+    for f in fitted.train.iter().chain(&fitted.validate) {
+        say!("{}", f.summary())?;
+        say!("{}", f.segments_summary(gap))?;
+    }
+    say!(
+        "loaded {} training and {} validation samples in {:.3} s; fit in {:.3} s",
+        used(&fitted.train),
+        used(&fitted.validate),
+        fitted.load_s,
+        fitted.fit_s
+    )?;
+    say!("model: {}", fitted.out.display())?;
+    for f in &fitted.figures {
+        say!("figure: {}", f.display())?;
+    }
+    say!("fit report: {}", fitted.report.display())?;
+    Ok(())
+}
+
+/// Used samples of `flights`.
+pub fn used(flights: &[aerofdi::Flight]) -> usize {
+    flights.iter().map(|f| f.used_rows()).sum()
+}
+
+/// Fits and writes the model, its figures and its fit report; prints nothing.
+pub fn fit(args: Args) -> anyhow::Result<Fitted> {
     let flights: Vec<&Path> = args
         .train
         .iter()
@@ -48,26 +94,18 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let fitting = Instant::now();
     let model = aerofdi::fit(&config, &train, &validate)?;
     let fit_s = fitting.elapsed().as_secs_f64();
-    crate::console::write(format_args!("{}", aerofdi::report::fit_tables(&model)))?;
     let (figures, report) =
         write_model(&model, staged, name, &args.out, &inputs, &train, &validate)?;
-    say!()?;
-    for f in train.iter().chain(&validate) {
-        say!("{}", f.summary())?;
-        say!("{}", f.segments_summary(config.data.segment_gap_s))?;
-    }
-    let used = |f: &[aerofdi::Flight]| f.iter().map(|f| f.used_rows()).sum::<usize>();
-    say!(
-        "loaded {} training and {} validation samples in {load_s:.3} s; fit in {fit_s:.3} s",
-        used(&train),
-        used(&validate)
-    )?;
-    say!("model: {}", args.out.display())?;
-    for f in figures {
-        say!("figure: {}", f.display())?;
-    }
-    say!("fit report: {}", report.display())?;
-    Ok(())
+    Ok(Fitted {
+        model,
+        out: args.out,
+        figures,
+        report,
+        train,
+        validate,
+        load_s,
+        fit_s,
+    })
 }
 
 /// A temporary folder beside `out` (whose folder must exist) and the model's file name.

@@ -24,7 +24,8 @@ pub struct Args {
     pub train: usize,
 }
 
-pub fn run(args: Args) -> anyhow::Result<DatasetSummary> {
+/// Writes the data set; returns what was written and the seconds it took.
+pub fn simulate(args: Args) -> anyhow::Result<(DatasetSummary, f64)> {
     let options = DatasetOptions {
         seed: args.seed,
         flights: args.flights,
@@ -40,8 +41,11 @@ pub fn run(args: Args) -> anyhow::Result<DatasetSummary> {
     }
     summary.config = staged.final_path(&summary.config);
     staged.commit()?;
-    let seconds = started.elapsed().as_secs_f64();
-    let flown: f64 = summary.files.iter().map(|f| f.duration_s).sum();
+    Ok((summary, started.elapsed().as_secs_f64()))
+}
+
+pub fn run(args: Args) -> anyhow::Result<()> {
+    let (summary, seconds) = simulate(args)?;
     for f in &summary.files {
         say!(
             "{} ({}, {} samples, {:.1} min)",
@@ -52,12 +56,17 @@ pub fn run(args: Args) -> anyhow::Result<DatasetSummary> {
         )?;
     }
     say!("configuration: {}", summary.config.display())?;
-    say!(
+    say!("{}", described(&summary, seconds))
+}
+
+/// One line on the data set: hours flown, training and validation minutes, speed.
+fn described(summary: &DatasetSummary, seconds: f64) -> String {
+    let flown: f64 = summary.files.iter().map(|f| f.duration_s).sum();
+    format!(
         "{:.1} h of flight ({:.0} min training, {:.0} min validation) simulated in {seconds:.1} s, {:.0}x real time",
         flown / 3600.0,
         summary.total_duration_s(Role::Train) / 60.0,
         summary.total_duration_s(Role::Validate) / 60.0,
         flown / seconds.max(1e-9)
-    )?;
-    Ok(summary)
+    )
 }

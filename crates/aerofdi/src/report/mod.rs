@@ -9,7 +9,7 @@ pub mod fit_report;
 pub mod html;
 #[cfg(feature = "png")]
 pub mod png;
-mod summary_table;
+pub mod summary_table;
 
 use std::fmt::Write;
 

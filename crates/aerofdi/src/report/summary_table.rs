@@ -185,3 +185,154 @@ pub fn write(h: &mut String, summary: &Summary, window_s: f64) {
          method (smallest 80 % amplitude, then highest FIP at ±A_M, then shortest delay).</p>"
     );
 }
+
+/// The summary table as plain text for a terminal: a row per faulty sensor with, per method, the
+/// offline FIP (eq 48) at the weaker sign of `±A_M` and, when the end-to-end campaign ran, the
+/// share of onsets at `±A_M` whose first declaration is the faulty sensor (weaker sign); then the
+/// false declarations per clean flight hour. Columns in [`Method::ALL`] order.
+pub fn text(summary: &Summary) -> String {
+    let endtoend = summary
+        .rows
+        .iter()
+        .any(|r| r.cells.iter().any(|c| c.endtoend_correct_percent.is_some()));
+    let labels: Vec<String> = Method::ALL.into_iter().map(method_label).collect();
+    let name_width = summary
+        .rows
+        .iter()
+        .map(|r| r.name.chars().count())
+        .chain([6])
+        .max()
+        .unwrap_or(6);
+    let amplitude = |r: &super::findings::SensorRow| {
+        if r.unit.is_empty() {
+            format!("{}", r.max_fault)
+        } else {
+            format!("{} {}", r.max_fault, r.unit)
+        }
+    };
+    let a_width = summary
+        .rows
+        .iter()
+        .map(|r| amplitude(r).chars().count())
+        .chain([3])
+        .max()
+        .unwrap_or(3);
+    let group = |cells: &mut dyn Iterator<Item = String>| {
+        cells
+            .map(|c| format!("{c:>8}"))
+            .collect::<Vec<_>>()
+            .join("")
+    };
+    let mut t = String::new();
+    let pad = name_width + a_width + 2;
+    let group_width = 8 * Method::COUNT;
+    let _ = write!(t, "{:pad$}{:<group_width$}", "", "  offline FIP at ±A_M, %");
+    if endtoend {
+        let _ = write!(t, "  end to end, correct first at ±A_M, %");
+    }
+    t.push('\n');
+    let _ = write!(
+        t,
+        "{:<name_width$}  {:<a_width$}{}",
+        "sensor",
+        "A_M",
+        group(&mut labels.iter().cloned())
+    );
+    if endtoend {
+        let _ = write!(t, "  {}", group(&mut labels.iter().cloned()));
+    }
+    t.push('\n');
+    let percent = |v: Option<f64>| v.map_or("—".to_string(), |v| format!("{v:.1}"));
+    for row in &summary.rows {
+        let _ = write!(
+            t,
+            "{:<name_width$}  {:<a_width$}{}",
+            row.name,
+            amplitude(row),
+            group(
+                &mut row
+                    .cells
+                    .iter()
+                    .map(|c| percent(Some(c.fip_at_max_lowest())))
+            )
+        );
+        if endtoend {
+            let _ = write!(
+                t,
+                "  {}",
+                group(
+                    &mut row
+                        .cells
+                        .iter()
+                        .map(|c| percent(c.endtoend_correct_percent))
+                )
+            );
+        }
+        t.push('\n');
+    }
+    if let (true, Some(rates)) = (endtoend, summary.false_declarations_per_hour) {
+        let _ = writeln!(
+            t,
+            "{:<width$}  {}",
+            "false declarations per clean flight hour",
+            group(&mut rates.iter().map(|v| format!("{v:.2}"))),
+            width = pad + group_width
+        );
+    }
+    t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::findings::{Cell, SensorRow};
+    use super::*;
+
+    fn row(name: &str, fip: f64, e2e: Option<f64>) -> SensorRow {
+        let cell = Cell {
+            fip_at_max: (fip, fip + 1.0),
+            min_amplitude: None,
+            mean_delay_s: None,
+            endtoend_correct_percent: e2e,
+        };
+        SensorRow {
+            sensor: 0,
+            name: name.into(),
+            unit: "deg".into(),
+            max_fault: 2.0,
+            cells: [cell.clone(), cell.clone(), cell.clone(), cell],
+            best: vec![],
+        }
+    }
+
+    #[test]
+    fn the_text_table_has_a_line_per_sensor_and_the_weaker_sign() {
+        let summary = Summary {
+            rows: vec![
+                row("alpha", 98.5, Some(100.0)),
+                row("a_very_long_name", 10.0, None),
+            ],
+            false_declarations_per_hour: Some([0.0, 0.5, 1.0, 2.0]),
+        };
+        let t = text(&summary);
+        let lines: Vec<&str> = t.lines().collect();
+        assert_eq!(lines.len(), 2 + 2 + 1, "{t}");
+        assert!(
+            lines[2].starts_with("alpha") && lines[2].contains("98.5"),
+            "{t}"
+        );
+        assert!(!lines[2].contains("99.5"), "the weaker sign: {t}");
+        assert!(lines[2].contains("100.0") && lines[3].contains('—'), "{t}");
+        assert!(lines[4].contains("2.00"), "{t}");
+        // Columns line up: every row is as wide as the header of the methods.
+        let width = lines[1].chars().count();
+        assert!(
+            lines[2..4].iter().all(|l| l.chars().count() == width),
+            "{t}"
+        );
+        let without = Summary {
+            rows: vec![row("alpha", 98.5, None)],
+            false_declarations_per_hour: None,
+        };
+        assert!(!text(&without).contains("end to end"));
+    }
+}
