@@ -10,6 +10,9 @@
 //! 3. [`PreparedModel::isolate`]: Maha-Pr, Maha-Tr, RBE-Pr, RBE-Tr ([`Method`]), each O(n²) per sample,
 //!    giving per-sensor errors, `i_F` and `Â` ([`Isolation`], de-normalised by eq 45);
 //!    [`PreparedModel::isolation`] without the errors, [`PreparedModel::isolate_all`] all four at once.
+//!    The isolators read the fault directions through a [`Directions`] view: the model's constant
+//!    ones ([`PreparedModel::directions`]) or per-sample ones ([`PreparedModel::derive_directions`],
+//!    [`PreparedModel::isolate_with`]).
 //! 4. [`BeliefBank`]: the Bayesian filters of §5 (eq 40–43) in log-odds.
 //! 5. [`Detector`]: M-of-N persistence of a statistic over a threshold.
 //! 6. [`Monitor`]: all of the above per raw sample, with bias tracking, sequential directional
@@ -59,6 +62,7 @@
 
 mod belief;
 mod detect;
+mod directions;
 mod error;
 mod isolate;
 mod linalg;
@@ -69,6 +73,7 @@ mod residual;
 
 pub use belief::{BELIEF_FLOOR, BeliefBank, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, Scaling};
 pub use detect::{Detector, DetectorConfig, MAX_WINDOW};
+pub use directions::Directions;
 pub use error::Error;
 pub use isolate::Isolation;
 pub use method::Method;

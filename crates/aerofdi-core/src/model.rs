@@ -2,8 +2,9 @@
 //! caller-owned storage as a [`PreparedModel`] holding everything the isolators precompute.
 
 use crate::Error;
+use crate::directions::{Directions, DirectionsMut};
 use crate::error::{check_finite, check_len};
-use crate::linalg::{cholesky, dot, invert_lower, lower_mat_vec, lower_transposed_mat_vec};
+use crate::linalg::{cholesky, dot, invert_lower};
 
 /// Largest accepted `|W_t S_r W_tᵀ − I|` entry (eq 30), checked when a model is prepared.
 pub const WHITENING_TOLERANCE: f64 = 1e-6;
@@ -93,9 +94,10 @@ impl ModelView<'_> {
 
 /// A validated model with its precomputed quantities, living in caller-owned storage.
 ///
-/// Holds `W`, `W_u`, `W_t`, the z-scoring statistics, `L⁻¹` for the Cholesky factor `S_r = L Lᵀ`, the
-/// normalised directions `w̄_j` and `w̄_ρj` (columns of `W` and of `W_ρ = W_t W`, eq 26) with their
-/// norms, `S_r⁻¹ w̄_j` and `w̄_jᵀ S_r⁻¹ w̄_j`. Cheap to copy: it only holds shared borrows.
+/// Holds `W`, `W_u`, `W_t`, the z-scoring statistics, `L⁻¹` for the Cholesky factor `S_r = L Lᵀ`
+/// and the constant fault directions ([`PreparedModel::directions`]): the normalised `w̄_j` and
+/// `w̄_ρj` (columns of `W` and of `W_ρ = W_t W`, eq 26) with their norms, `S_r⁻¹ w̄_j` and
+/// `w̄_jᵀ S_r⁻¹ w̄_j`; each has an accessor. Cheap to copy: it only holds shared borrows.
 #[derive(Debug, Clone, Copy)]
 pub struct PreparedModel<'s> {
     pub(crate) n: usize,
@@ -206,39 +208,31 @@ impl<'s> PreparedModel<'s> {
         }
         invert_lower(wrho_bar, n, chol_inv);
 
-        // Columns of W, normalised (stored as rows), and S_r⁻¹ w̄_j = L⁻ᵀ (L⁻¹ w̄_j); the first
-        // row of the scratch (L is no longer needed) holds L⁻¹ w̄_j.
-        let tmp = &mut wrho_bar[..n];
-        for j in 0..n {
-            let row = &mut wbar[j * n..(j + 1) * n];
+        // The constant fault directions w_j: the columns of W (eq 6), stored as rows.
+        for (j, row) in wbar.chunks_exact_mut(n).enumerate() {
             for (i, v) in row.iter_mut().enumerate() {
                 *v = w[i * n + j];
             }
-            let norm = libm::sqrt(dot(row, row));
-            if !(norm > 0.0 && norm.is_finite()) {
-                return Err(Error::ZeroDirection { index: j });
-            }
-            row.iter_mut().for_each(|v| *v /= norm);
-            w_norm[j] = norm;
-            lower_mat_vec(chol_inv, row, tmp);
-            lower_transposed_mat_vec(chol_inv, tmp, &mut sinv_wbar[j * n..(j + 1) * n]);
-            wbar_sinv_wbar[j] = dot(tmp, tmp);
         }
-
-        // Columns of W_ρ = W_t W (eq 26), normalised, stored as rows.
-        for j in 0..n {
-            let row = &mut wrho_bar[j * n..(j + 1) * n];
-            for (i, v) in row.iter_mut().enumerate() {
-                // (W_t W)[i][j] = Σ_k W_t[i][k] W[k][j] = W_t[i] · (‖w_j‖ w̄_j)
-                *v = dot(&w_t[i * n..(i + 1) * n], &wbar[j * n..(j + 1) * n]) * w_norm[j];
-            }
-            let norm = libm::sqrt(dot(row, row));
-            if !(norm > 0.0 && norm.is_finite()) {
-                return Err(Error::ZeroDirection { index: j });
-            }
-            row.iter_mut().for_each(|v| *v /= norm);
-            wrho_norm[j] = norm;
+        let directions = DirectionsMut {
+            n,
+            wbar,
+            w_norm,
+            sinv_wbar,
+            wbar_sinv_wbar,
+            wrho_bar,
+            wrho_norm,
         }
+        .derive(chol_inv, w_t)?;
+        let Directions {
+            wbar,
+            w_norm,
+            sinv_wbar,
+            wbar_sinv_wbar,
+            wrho_bar,
+            wrho_norm,
+            ..
+        } = directions;
 
         Ok(PreparedModel {
             n,
@@ -271,9 +265,90 @@ impl<'s> PreparedModel<'s> {
         self.m
     }
 
-    /// Sensor standard deviations σ_x, the de-normalisation factors of eq 45.
-    pub fn std_x(&self) -> &[f64] {
+    /// Sensor means μ_x (n), eq 44.
+    pub fn mean_x(&self) -> &'s [f64] {
+        self.mean_x
+    }
+
+    /// Sensor standard deviations σ_x (n), eq 44 and the de-normalisation factors of eq 45.
+    pub fn std_x(&self) -> &'s [f64] {
         self.std_x
+    }
+
+    /// Input means μ_u (m), eq 44.
+    pub fn mean_u(&self) -> &'s [f64] {
+        self.mean_u
+    }
+
+    /// `W = I − W_x` (n×n, row-major, unit diagonal), eq 6: column `j` is the constant fault
+    /// direction `w_j` of sensor `j` in the primary residual.
+    pub fn w(&self) -> &'s [f64] {
+        self.w
+    }
+
+    /// `W_u` (n×m, row-major), eq 6.
+    pub fn wu(&self) -> &'s [f64] {
+        self.wu
+    }
+
+    /// `W_t` (n×n, row-major) with `W_t S_r W_tᵀ = I`, eq 25 and 30.
+    pub fn w_t(&self) -> &'s [f64] {
+        self.w_t
+    }
+
+    /// `L⁻¹` (n×n, row-major, lower-triangular) of the Cholesky factor `S_r = L Lᵀ`: `S_r⁻¹ =
+    /// L⁻ᵀ L⁻¹`, so `rᵀ S_r⁻¹ r = ‖L⁻¹ r‖²` (eq 14).
+    pub fn chol_inv(&self) -> &'s [f64] {
+        self.chol_inv
+    }
+
+    /// The constant fault directions of the linear model, the columns `w_j` of `W` (eq 6) and
+    /// `w_ρj` of `W_ρ = W_t W` (eq 26), with what the isolators precompute from them (eq 13–39).
+    pub fn directions(&self) -> Directions<'s> {
+        Directions {
+            n: self.n,
+            wbar: self.wbar,
+            w_norm: self.w_norm,
+            sinv_wbar: self.sinv_wbar,
+            wbar_sinv_wbar: self.wbar_sinv_wbar,
+            wrho_bar: self.wrho_bar,
+            wrho_norm: self.wrho_norm,
+        }
+    }
+
+    /// Directions from per-sample raw directions, into caller scratch: `raw` (n×n, row-major)
+    /// holds in row `j` the direction `w_j = ∂r/∂x_j` of a fault in sensor `j` in the primary
+    /// residual, normalised units (e.g. the Jacobian of a nonlinear residual at this sample);
+    /// `storage` has [`Directions::storage_len`]`(n)` values. The same derivation as
+    /// [`PreparedModel::directions`], which is this call on the columns of `W`, bit for bit.
+    ///
+    /// `raw[j][j]` must be 1 (to [`UNIT_DIAGONAL_TOLERANCE`]): a sensor's model never uses that
+    /// sensor, so its own residual moves one for one with it, which eq 19 and 35 rely on.
+    /// O(n³), no allocation.
+    pub fn derive_directions<'d>(
+        &self,
+        raw: &[f64],
+        storage: &'d mut [f64],
+    ) -> Result<Directions<'d>, Error> {
+        let n = self.n;
+        check_len("raw directions", raw, n * n)?;
+        check_finite("raw directions", raw)?;
+        check_len("directions storage", storage, Directions::storage_len(n))?;
+        for (j, row) in raw.chunks_exact(n).enumerate() {
+            if row
+                .get(j)
+                .is_none_or(|&d| (d - 1.0).abs() > UNIT_DIAGONAL_TOLERANCE)
+            {
+                return Err(Error::NotUnitDiagonal { index: j });
+            }
+        }
+        let slots = DirectionsMut::split(n, storage).ok_or(Error::Length {
+            what: "directions storage",
+            expected: Directions::storage_len(n),
+            found: 0,
+        })?;
+        slots.wbar.copy_from_slice(raw);
+        slots.derive(self.chol_inv, self.w_t)
     }
 }
 

@@ -76,6 +76,11 @@ impl<'w> Frame<'w> {
         self.rho
     }
 
+    /// `‖r‖²`, the squared norm of the primary residual (the `‖r‖` of `r̄ = r/‖r‖`, eq 13, and of eq 20).
+    pub fn residual_norm2(&self) -> f64 {
+        self.r_norm2
+    }
+
     /// `‖ρ‖²`, the detection statistic (χ²-like with `n` degrees of freedom since `S_ρ = I`, eq 30).
     pub fn statistic(&self) -> f64 {
         self.rho_norm2

@@ -384,3 +384,168 @@ fn ill_conditioned_covariance() {
         );
     }
 }
+
+/// Row `j`: column `j` of the row-major `n×n` matrix `a`.
+fn columns(a: &[f64], n: usize) -> Vec<f64> {
+    (0..n * n).map(|k| a[(k % n) * n + k / n]).collect()
+}
+
+#[test]
+fn the_constant_directions_are_the_derivation_on_the_columns_of_w() {
+    for (n, m, seed) in [(2, 0, 1), (5, 2, 2), (12, 8, 3), (14, 6, 4)] {
+        let t = random_model(n, m, seed);
+        let mut p = Prepared::new(&t);
+        let view = t.view();
+        let (model, mut frame) = p.parts(&view);
+        let mut storage = vec![0.0; aerofdi_core::Directions::storage_len(n)];
+        let derived = model
+            .derive_directions(&columns(model.w(), n), &mut storage)
+            .unwrap();
+        let constant = model.directions();
+        assert_eq!(derived.n(), n);
+        // Bit for bit: one derivation serves both.
+        assert_eq!(derived.wbar(), constant.wbar());
+        assert_eq!(derived.w_norm(), constant.w_norm());
+        assert_eq!(derived.sinv_wbar(), constant.sinv_wbar());
+        assert_eq!(derived.wbar_sinv_wbar(), constant.wbar_sinv_wbar());
+        assert_eq!(derived.wrho_bar(), constant.wrho_bar());
+        assert_eq!(derived.wrho_norm(), constant.wrho_norm());
+        for k in 0..20 {
+            let x = t.raw_x(&random_z(n, seed * 100 + k));
+            let u = t.raw_u(&random_z(m, seed * 100 + k + 50));
+            model.load(&mut frame, &x, &u).unwrap();
+            for method in Method::ALL {
+                let (mut e1, mut e2) = (vec![0.0; n], vec![0.0; n]);
+                let a = model.isolate(method, &frame, &mut e1).unwrap();
+                let b = model
+                    .isolate_with(method, &frame, &derived, &mut e2)
+                    .unwrap();
+                assert_eq!(a, b, "{method}");
+                assert_eq!(
+                    e1.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                    e2.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+                );
+            }
+        }
+    }
+}
+
+/// The accessors against the paper's quantities computed directly with nalgebra.
+#[test]
+fn prepared_quantities_match_a_direct_computation() {
+    let t = random_model(7, 3, 11);
+    let n = t.n;
+    let mut p = Prepared::new(&t);
+    let view = t.view();
+    let (model, _) = p.parts(&view);
+    assert_eq!((model.n(), model.m()), (7, 3));
+    assert_eq!(model.w(), t.w.as_slice());
+    assert_eq!(model.wu(), t.wu.as_slice());
+    assert_eq!(model.w_t(), t.w_t.as_slice());
+    assert_eq!(model.mean_x(), t.mean_x.as_slice());
+    assert_eq!(model.mean_u(), t.mean_u.as_slice());
+    assert_eq!(model.std_x(), t.std_x.as_slice());
+    let s = t.s_mat();
+    let s_inv = s.clone().try_inverse().unwrap();
+    let l_inv = DMatrix::from_row_slice(n, n, model.chol_inv());
+    // L⁻¹ S_r L⁻ᵀ = I.
+    let id = &l_inv * &s * l_inv.transpose();
+    assert!((id - DMatrix::<f64>::identity(n, n)).amax() < 1e-10);
+    let d = model.directions();
+    let w_rho = t.wt_mat() * t.w_mat();
+    for j in 0..n {
+        let wj = t.w_mat().column(j).into_owned();
+        let wbar = &wj / wj.norm();
+        let row = |a: &[f64]| DVector::from_column_slice(&a[j * n..(j + 1) * n]);
+        assert!((row(d.wbar()) - &wbar).amax() < 1e-14);
+        assert_rel(d.w_norm()[j], wj.norm(), 1e-14);
+        assert!((row(d.sinv_wbar()) - &s_inv * &wbar).amax() < 1e-9 * s_inv.amax());
+        assert_rel(d.wbar_sinv_wbar()[j], wbar.dot(&(&s_inv * &wbar)), 1e-9);
+        let wr = w_rho.column(j).into_owned();
+        assert!((row(d.wrho_bar()) - &wr / wr.norm()).amax() < 1e-12);
+        assert_rel(d.wrho_norm()[j], wr.norm(), 1e-12);
+    }
+}
+
+/// Per-sample directions: a residual along direction `k` of an arbitrary direction set (unit
+/// diagonal, as a Jacobian of a model that never uses its own sensor has) is isolated as `k`
+/// with its amplitude by every method along those directions.
+#[test]
+fn per_sample_directions_isolate_a_fault_along_them() {
+    let (n, m) = (6, 2);
+    let t = random_model(n, m, 21);
+    let mut p = Prepared::new(&t);
+    let view = t.view();
+    let (model, mut frame) = p.parts(&view);
+    let mut rng = common::Rng::new(5);
+    // Row j: the direction of sensor j, unlike the columns of W.
+    let raw: Vec<f64> = (0..n * n)
+        .map(|k| {
+            if k / n == k % n {
+                1.0
+            } else {
+                rng.uniform(-0.8, 0.8)
+            }
+        })
+        .collect();
+    let mut storage = vec![0.0; aerofdi_core::Directions::storage_len(n)];
+    let dirs = model.derive_directions(&raw, &mut storage).unwrap();
+    let mut errors = vec![0.0; n];
+    for k in 0..n {
+        for a in [-3.0, 0.5, 2.0] {
+            let r: Vec<f64> = raw[k * n..(k + 1) * n].iter().map(|v| a * v).collect();
+            model.load_residual(&mut frame, &r).unwrap();
+            for method in Method::ALL {
+                let iso = model
+                    .isolate_with(method, &frame, &dirs, &mut errors)
+                    .unwrap()
+                    .unwrap();
+                assert_eq!(iso.sensor, k, "{method} k {k} a {a}");
+                assert_rel(iso.amplitude_normalised, a, 1e-9);
+                assert_rel(iso.amplitude, a * t.std_x[k], 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn bad_per_sample_directions_are_errors() {
+    let t = random_model(4, 1, 8);
+    let n = t.n;
+    let mut p = Prepared::new(&t);
+    let view = t.view();
+    let (model, frame) = p.parts(&view);
+    let good = columns(model.w(), n);
+    let mut storage = vec![0.0; aerofdi_core::Directions::storage_len(n)];
+    let e = model
+        .derive_directions(&good[1..], &mut storage)
+        .unwrap_err();
+    assert!(matches!(e, aerofdi_core::Error::Length { .. }), "{e:?}");
+    let e = model
+        .derive_directions(&good, &mut storage[1..])
+        .unwrap_err();
+    assert!(matches!(e, aerofdi_core::Error::Length { .. }), "{e:?}");
+    let mut nan = good.clone();
+    nan[3] = f64::NAN;
+    let e = model.derive_directions(&nan, &mut storage).unwrap_err();
+    assert!(matches!(e, aerofdi_core::Error::NonFinite { .. }), "{e:?}");
+    let mut off = good.clone();
+    off[2 * n + 2] = 1.5;
+    let e = model.derive_directions(&off, &mut storage).unwrap_err();
+    assert_eq!(e, aerofdi_core::Error::NotUnitDiagonal { index: 2 });
+    // Directions of another size are refused by the isolators.
+    let other = random_model(3, 1, 9);
+    let mut q = Prepared::new(&other);
+    let other_view = other.view();
+    let (other_model, _) = q.parts(&other_view);
+    let mut errors = vec![0.0; n];
+    let e = model
+        .isolate_with(
+            Method::RbePr,
+            &frame,
+            &other_model.directions(),
+            &mut errors,
+        )
+        .unwrap_err();
+    assert!(matches!(e, aerofdi_core::Error::Length { .. }), "{e:?}");
+}

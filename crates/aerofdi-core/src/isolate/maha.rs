@@ -3,7 +3,7 @@
 
 use super::best_projection;
 use crate::linalg::for_each_row_dot;
-use crate::{Frame, PreparedModel};
+use crate::{Directions, Frame};
 
 /// Maha-Pr. With `r̄ = r/‖r‖`, precomputed `S_r⁻¹ w̄_j` and `q_j = w̄_jᵀ S_r⁻¹ w̄_j`, the columns
 /// `g_j = r̄ ∓ w̄_j` of `G` (eq 13) have
@@ -11,7 +11,7 @@ use crate::{Frame, PreparedModel};
 /// `r̄ᵀ S_r⁻¹ r̄ − 2 |w̄_jᵀ S_r⁻¹ r̄| + q_j`. `r̄ᵀ S_r⁻¹ r̄ = ‖L⁻¹ r‖² / ‖r‖²` comes with the
 /// frame, so the whole sample costs O(n²) instead of the O(n³) of Table 1.
 pub(super) fn primary(
-    model: &PreparedModel<'_>,
+    dirs: &Directions<'_>,
     frame: &Frame<'_>,
     errors: Option<&mut [f64]>,
 ) -> Option<usize> {
@@ -24,8 +24,8 @@ pub(super) fn primary(
     let r = frame.residual();
     let mut errors = errors;
     let mut best: Option<(usize, f64)> = None;
-    let q = model.wbar_sinv_wbar;
-    for_each_row_dot(model.sinv_wbar, r, |j, dot_j| {
+    let q = dirs.wbar_sinv_wbar;
+    for_each_row_dot(dirs.sinv_wbar, r, |j, dot_j| {
         let cross = dot_j * inv_norm;
         let e2 = quad + q.get(j).copied().unwrap_or(f64::NAN) - 2.0 * cross.abs();
         if let Some(e) = errors.as_deref_mut().and_then(|e| e.get_mut(j)) {
@@ -50,7 +50,7 @@ pub(super) fn transformed_error(t: f64, inv_norm: f64) -> f64 {
 /// Maha-Tr. `‖ρ̄ ∓ w̄_ρj‖² = 2 ∓ 2 t_j/‖ρ‖` with `t_j = w̄_ρjᵀ ρ` (eq 32–33); the smaller sign is
 /// `2 − 2|t_j|/‖ρ‖`, and `i_F = argmax_j |t_j|` (eq 34 with 16).
 pub(super) fn transformed(
-    model: &PreparedModel<'_>,
+    dirs: &Directions<'_>,
     frame: &Frame<'_>,
     mut errors: Option<&mut [f64]>,
 ) -> Option<usize> {
@@ -58,7 +58,7 @@ pub(super) fn transformed(
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
         return None;
     }
-    let sensor = best_projection(model.wrho_bar, frame.transformed(), errors.as_deref_mut());
+    let sensor = best_projection(dirs.wrho_bar, frame.transformed(), errors.as_deref_mut());
     let inv_norm = 1.0 / libm::sqrt(rho_norm2);
     if let Some(errors) = errors {
         errors

@@ -32,7 +32,7 @@ mod rbe;
 
 use crate::error::check_len;
 use crate::linalg::{dot, for_each_row_dot};
-use crate::{Error, Frame, Method, PreparedModel, Validity};
+use crate::{Directions, Error, Frame, Method, PreparedModel, Validity};
 
 /// The outcome of isolating one sample with one method.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -65,7 +65,7 @@ fn best_projection(rows: &[f64], v: &[f64], mut projections: Option<&mut [f64]>)
 /// Maha-Tr and RBE-Tr from one pass over `t_j = w̄_ρjᵀ ρ`: they isolate the same sensor (module
 /// docs) and differ only in how `t_j` becomes an error.
 fn transformed_both(
-    model: &PreparedModel<'_>,
+    dirs: &Directions<'_>,
     frame: &Frame<'_>,
     maha_errors: &mut [f64],
     rbe_errors: &mut [f64],
@@ -75,7 +75,7 @@ fn transformed_both(
     if !(rho_norm2 > 0.0 && rho_norm2.is_finite()) {
         return None;
     }
-    let sensor = best_projection(model.wrho_bar, frame.transformed(), Some(&mut *maha_errors));
+    let sensor = best_projection(dirs.wrho_bar, frame.transformed(), Some(&mut *maha_errors));
     if let Some(out) = projections {
         out.copy_from_slice(maha_errors);
     }
@@ -97,8 +97,22 @@ impl PreparedModel<'_> {
         frame: &Frame<'_>,
         errors: &mut [f64],
     ) -> Result<Option<Isolation>, Error> {
+        self.isolate_with(method, frame, &self.directions(), errors)
+    }
+
+    /// [`PreparedModel::isolate`] along the fault directions `directions` instead of the model's
+    /// constant ones: per-sample directions from [`PreparedModel::derive_directions`] (e.g. the
+    /// Jacobian of a nonlinear residual), or [`PreparedModel::directions`], which gives exactly
+    /// [`PreparedModel::isolate`]. The amplitude estimates follow eq 19, 21, 35 and 37 along them.
+    pub fn isolate_with(
+        &self,
+        method: Method,
+        frame: &Frame<'_>,
+        directions: &Directions<'_>,
+        errors: &mut [f64],
+    ) -> Result<Option<Isolation>, Error> {
         check_len("errors", errors, self.n)?;
-        let isolation = self.run(method, frame, Some(&mut *errors))?;
+        let isolation = self.run(method, frame, directions, Some(&mut *errors))?;
         if isolation.is_none() {
             errors.fill(f64::NAN);
         }
@@ -108,7 +122,7 @@ impl PreparedModel<'_> {
     /// [`PreparedModel::isolate`] without the per-sensor errors: only `i_F` and `Â`, which saves the n
     /// square roots (all that a campaign counting correct isolations needs).
     pub fn isolation(&self, method: Method, frame: &Frame<'_>) -> Result<Option<Isolation>, Error> {
-        self.run(method, frame, None)
+        self.run(method, frame, &self.directions(), None)
     }
 
     /// All four methods at once, in the order of [`Method::ALL`]: `errors` (4n) receives the
@@ -140,12 +154,13 @@ impl PreparedModel<'_> {
         let (maha_pr, rest) = errors.split_at_mut(n);
         let (maha_tr, rest) = rest.split_at_mut(n);
         let (rbe_pr, rbe_tr) = rest.split_at_mut(n);
+        let dirs = self.directions();
         let sensors = if frame.validity == Validity::Finite {
-            let tr = transformed_both(self, frame, maha_tr, rbe_tr, projections);
+            let tr = transformed_both(&dirs, frame, maha_tr, rbe_tr, projections);
             [
-                maha::primary(self, frame, Some(&mut *maha_pr)),
+                maha::primary(&dirs, frame, Some(&mut *maha_pr)),
                 tr,
-                rbe::primary(self, frame, Some(&mut *rbe_pr)),
+                rbe::primary(&dirs, frame, Some(&mut *rbe_pr)),
                 tr,
             ]
         } else {
@@ -158,7 +173,7 @@ impl PreparedModel<'_> {
             .zip(&mut out)
             .zip(errors.chunks_exact_mut(n))
         {
-            *slot = sensor.and_then(|i| self.estimate(method, frame, i));
+            *slot = sensor.and_then(|i| self.estimate(method, frame, &dirs, i));
             if slot.is_none() {
                 errors.fill(f64::NAN);
             }
@@ -183,14 +198,15 @@ impl PreparedModel<'_> {
         let (maha_tr, rest) = rest.split_at_mut(n);
         let (rbe_pr, rbe_tr) = rest.split_at_mut(n);
         let mut out = [None; Method::COUNT];
+        let dirs = self.directions();
         if frame.validity == Validity::Finite {
-            let tr = transformed_both(self, frame, maha_tr, rbe_tr, Some(projections));
+            let tr = transformed_both(&dirs, frame, maha_tr, rbe_tr, Some(projections));
             let sensor = match method {
-                Method::MahaPr => maha::primary(self, frame, Some(&mut *maha_pr)),
-                Method::RbePr => rbe::primary(self, frame, Some(&mut *rbe_pr)),
+                Method::MahaPr => maha::primary(&dirs, frame, Some(&mut *maha_pr)),
+                Method::RbePr => rbe::primary(&dirs, frame, Some(&mut *rbe_pr)),
                 Method::MahaTr | Method::RbeTr => tr,
             };
-            out[method.index()] = sensor.and_then(|i| self.estimate(method, frame, i));
+            out[method.index()] = sensor.and_then(|i| self.estimate(method, frame, &dirs, i));
         }
         if out[method.index()].is_none() {
             let chosen = [maha_pr, maha_tr, rbe_pr, rbe_tr];
@@ -205,17 +221,25 @@ impl PreparedModel<'_> {
         &self,
         method: Method,
         frame: &Frame<'_>,
+        dirs: &Directions<'_>,
         errors: Option<&mut [f64]>,
     ) -> Result<Option<Isolation>, Error> {
         self.check_frame(frame)?;
+        if dirs.n != self.n {
+            return Err(Error::Length {
+                what: "directions",
+                expected: Directions::storage_len(self.n),
+                found: Directions::storage_len(dirs.n),
+            });
+        }
         let sensor = match (frame.validity, method) {
             (Validity::NonFinite, _) => None,
-            (Validity::Finite, Method::MahaPr) => maha::primary(self, frame, errors),
-            (Validity::Finite, Method::MahaTr) => maha::transformed(self, frame, errors),
-            (Validity::Finite, Method::RbePr) => rbe::primary(self, frame, errors),
-            (Validity::Finite, Method::RbeTr) => rbe::transformed(self, frame, errors),
+            (Validity::Finite, Method::MahaPr) => maha::primary(dirs, frame, errors),
+            (Validity::Finite, Method::MahaTr) => maha::transformed(dirs, frame, errors),
+            (Validity::Finite, Method::RbePr) => rbe::primary(dirs, frame, errors),
+            (Validity::Finite, Method::RbeTr) => rbe::transformed(dirs, frame, errors),
         };
-        Ok(sensor.and_then(|i| self.estimate(method, frame, i)))
+        Ok(sensor.and_then(|i| self.estimate(method, frame, dirs, i)))
     }
 
     /// The amplitude estimate that `method` gives for `sensor` on the sample in `frame`
@@ -225,10 +249,16 @@ impl PreparedModel<'_> {
         if frame.n != self.n || frame.validity != Validity::Finite {
             return None;
         }
-        self.estimate(method, frame, sensor)
+        self.estimate(method, frame, &self.directions(), sensor)
     }
 
-    fn estimate(&self, method: Method, frame: &Frame<'_>, sensor: usize) -> Option<Isolation> {
+    fn estimate(
+        &self,
+        method: Method,
+        frame: &Frame<'_>,
+        dirs: &Directions<'_>,
+        sensor: usize,
+    ) -> Option<Isolation> {
         let n = self.n;
         let row = sensor.checked_mul(n)?..sensor.checked_add(1)?.checked_mul(n)?;
         let a = match method {
@@ -236,11 +266,11 @@ impl PreparedModel<'_> {
             Method::MahaPr | Method::MahaTr => *frame.residual().get(sensor)?,
             // Eq 21: f̂_i = w_iᵀ r / w_iᵀ w_i = w̄_iᵀ r / ‖w_i‖.
             Method::RbePr => {
-                dot(self.wbar.get(row)?, frame.residual()) / self.w_norm.get(sensor)?
+                dot(dirs.wbar.get(row)?, frame.residual()) / dirs.w_norm.get(sensor)?
             }
             // Eq 37: f̂_i = w_ρiᵀ ρ / w_ρiᵀ w_ρi = w̄_ρiᵀ ρ / ‖w_ρi‖.
             Method::RbeTr => {
-                dot(self.wrho_bar.get(row)?, frame.transformed()) / self.wrho_norm.get(sensor)?
+                dot(dirs.wrho_bar.get(row)?, frame.transformed()) / dirs.wrho_norm.get(sensor)?
             }
         };
         Some(Isolation {
