@@ -5,8 +5,8 @@
 //!
 //! `cargo bench -p aerofdi --bench campaign` (add `-- --quick` for a shorter run).
 
-use aerofdi::evaluate::offline::{self, OfflinePoint};
-use aerofdi::evaluate::projection::{Projections, Projector};
+use aerofdi::evaluate::{OfflinePoint, Projections, Projector, amplitudes, offline_campaign};
+use aerofdi_core::{Frame, ModelView, PreparedModel};
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
 
@@ -29,15 +29,24 @@ impl Stream {
 }
 
 /// The synthetic problem: W = I − W_x, S_r = B Bᵀ/n + I/2, W_t = L⁻¹ (so W_t S_r W_tᵀ = I),
-/// σ_i = 1 + u, r₀ = L z with z = 2u per entry, A_M,i = 4 σ_i √S_r,ii.
-struct Problem {
-    projector: Projector,
+/// σ_i = 1 + u, r₀ = L z with z = 2u per entry, A_M,i = 4 σ_i √S_r,ii. The model is prepared by
+/// the core (no inputs, zero means) and each r₀ loaded into a frame, as `evaluate` does.
+struct Problem<'s> {
+    projector: Projector<'s>,
     projections: Projections,
     faults: Vec<(usize, Vec<f64>)>,
 }
 
-fn problem() -> Problem {
-    let mut u = Stream(2021);
+/// The synthetic model's matrices, row-major: W, S_r, W_t, σ, and the factor L of S_r.
+struct Matrices {
+    w: Vec<f64>,
+    s_r: Vec<f64>,
+    w_t: Vec<f64>,
+    sigma: Vec<f64>,
+    l: DMatrix<f64>,
+}
+
+fn matrices(u: &mut Stream) -> Matrices {
     let mut w = vec![0.0; N * N];
     for (k, v) in w.iter_mut().enumerate() {
         let x = 0.3 * u.next();
@@ -55,22 +64,48 @@ fn problem() -> Problem {
     let l = s.clone().cholesky().expect("S_r is positive definite").l();
     let w_t = l.clone().try_inverse().expect("L is invertible");
     let flat = |m: &DMatrix<f64>| (0..N * N).map(|k| m[(k / N, k % N)]).collect::<Vec<_>>();
-    let projector = Projector::from_matrices(N, &w, &flat(&s), &flat(&w_t), &sigma)
-        .expect("synthetic model is valid");
+    Matrices {
+        w,
+        s_r: flat(&s),
+        w_t: flat(&w_t),
+        sigma,
+        l,
+    }
+}
+
+fn problem<'s>(u: &mut Stream, m: &Matrices, storage: &'s mut [f64]) -> Problem<'s> {
+    let zeros = [0.0; N];
+    let view = ModelView {
+        n: N,
+        m: 0,
+        mean_x: &zeros,
+        std_x: &m.sigma,
+        mean_u: &[],
+        std_u: &[],
+        w: &m.w,
+        wu: &[],
+        s_r: &m.s_r,
+        w_t: &m.w_t,
+    };
+    let core = PreparedModel::new(&view, storage).expect("synthetic model is valid");
+    let projector = Projector::new(&core);
     let mut projections = projector.projections(SAMPLES);
+    let mut frame_buf = vec![0.0; Frame::len(N, 0)];
+    let mut frame = Frame::new(N, 0, &mut frame_buf).expect("sizes match");
     let mut z = [0.0; N];
     let mut r0 = [0.0; N];
     for _ in 0..SAMPLES {
         z.iter_mut().for_each(|v| *v = 2.0 * u.next());
         for (i, r) in r0.iter_mut().enumerate() {
-            *r = (0..=i).map(|k| l[(i, k)] * z[k]).sum();
+            *r = (0..=i).map(|k| m.l[(i, k)] * z[k]).sum();
         }
-        projections.push(&projector, &r0).expect("sizes match");
+        core.load_residual(&mut frame, &r0).expect("sizes match");
+        projections.push(&projector, &frame).expect("sizes match");
     }
     let faults = (0..N)
         .map(|i| {
-            let a_max = 4.0 * sigma[i] * s[(i, i)].sqrt();
-            (i, offline::amplitudes(a_max, AMPLITUDES))
+            let a_max = 4.0 * m.sigma[i] * m.s_r[i * N + i].sqrt();
+            (i, amplitudes(a_max, AMPLITUDES))
         })
         .collect();
     Problem {
@@ -100,9 +135,12 @@ fn cpu_seconds() -> Option<f64> {
 }
 
 fn bench(c: &mut Criterion) {
-    let p = problem();
+    let mut u = Stream(2021);
+    let m = matrices(&mut u);
+    let mut storage = vec![0.0; PreparedModel::storage_len(N, 0)];
+    let p = problem(&mut u, &m, &mut storage);
     let (cpu0, wall) = (cpu_seconds(), std::time::Instant::now());
-    let points = offline::campaign(&p.projector, &p.projections, &p.faults).expect("sizes match");
+    let points = offline_campaign(&p.projector, &p.projections, &p.faults).expect("sizes match");
     let (wall, cpu1) = (wall.elapsed().as_secs_f64(), cpu_seconds());
     println!(
         "synthetic campaign: {} points, correct isolations per method (maha-pr, maha-tr, rbe-pr, \
@@ -116,14 +154,14 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("offline campaign, n=14, 14x50 faults, 75000 samples");
     group.sample_size(10);
     group.bench_function("all threads", |b| {
-        b.iter(|| offline::campaign(&p.projector, &p.projections, &p.faults))
+        b.iter(|| offline_campaign(&p.projector, &p.projections, &p.faults))
     });
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .expect("a one-thread pool");
     group.bench_function("one thread", |b| {
-        b.iter(|| one.install(|| offline::campaign(&p.projector, &p.projections, &p.faults)))
+        b.iter(|| one.install(|| offline_campaign(&p.projector, &p.projections, &p.faults)))
     });
     group.finish();
 }

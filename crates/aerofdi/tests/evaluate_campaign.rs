@@ -7,9 +7,7 @@ use std::path::{Path, PathBuf};
 
 use aerofdi::bridge::ModelBuffers;
 use aerofdi::error::EvaluateErrorKind;
-use aerofdi::evaluate::online::FlightResiduals;
-use aerofdi::evaluate::projection::Projector;
-use aerofdi::evaluate::{self, Settings};
+use aerofdi::evaluate::{self, Projector, Settings};
 use aerofdi::{Config, Flight, ModelFile};
 use aerofdi_core::{Activation, Frame, Method};
 use common::Noise;
@@ -131,23 +129,23 @@ fn direct(
 fn the_fast_path_decides_as_the_core_away_from_near_ties() {
     let model = model();
     let flights = [flight(600, 3)];
-    let projector = Projector::new(&model).unwrap();
     let (n, m) = (model.n_x(), model.n_u());
     let buffers = ModelBuffers::new(&model);
     let mut storage = buffers.model_storage();
     let core = buffers.prepare(&mut storage).unwrap();
+    let projector = Projector::new(&core);
     let mut buf = vec![0.0; Frame::len(n, m)];
     let mut frame = Frame::new(n, m, &mut buf).unwrap();
     let mut proj = projector.projections(600);
     for k in flights[0].used_indices() {
         core.load(&mut frame, flights[0].x_row(k), flights[0].u_row(k))
             .unwrap();
-        proj.push(&projector, frame.residual()).unwrap();
+        proj.push(&projector, &frame).unwrap();
     }
     let (mut compared, mut ties) = (0, 0);
     for i in 0..n {
         let sigma = model.sensors[i].std;
-        for amplitude in evaluate::offline::amplitudes(0.8 * sigma, 9) {
+        for amplitude in evaluate::amplitudes(0.8 * sigma, 9) {
             for method in Method::ALL {
                 let d = direct(&model, &flights, method, i, amplitude);
                 for s in 0..proj.len() {
@@ -454,18 +452,7 @@ fn onsets_lie_in_contiguous_used_runs_with_a_full_window() {
         assert!(previous.is_none_or(|p| p < k), "onsets increase");
         previous = Some(k);
     }
-    // The residual-level helper on a hand-made set of used rows.
-    let res = FlightResiduals {
-        time: vec![0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 0.8],
-        row: vec![0, 1, 2, 5, 6, 7, 8],
-        starts: vec![true, false, false, false, false, false, false],
-        r0: vec![0.0; 7 * 4],
-        raw: vec![0.0; 7 * 4],
-    };
-    assert_eq!(res.valid_onsets(3), vec![0, 3, 4]);
-    assert_eq!(res.valid_onsets(5), Vec::<usize>::new());
-    assert_eq!(res.onsets(3, 2), vec![0, 4]);
-    assert_eq!(res.onset_at(3, 0.5), Some(3));
+    // The residual-level helper on hand-made rows is a unit test in `evaluate/online.rs`.
 }
 
 #[test]
@@ -678,24 +665,24 @@ fn the_report_and_csv_files_state_what_the_results_are() {
 fn the_campaign_kernel_counts_exactly_what_isolate_decides() {
     let model = model();
     let flight = flight(5000, 13);
-    let projector = Projector::new(&model).unwrap();
     let (n, m) = (model.n_x(), model.n_u());
     let buffers = ModelBuffers::new(&model);
     let mut storage = buffers.model_storage();
     let core = buffers.prepare(&mut storage).unwrap();
+    let projector = Projector::new(&core);
     let mut buf = vec![0.0; Frame::len(n, m)];
     let mut frame = Frame::new(n, m, &mut buf).unwrap();
     let mut proj = projector.projections(flight.rows());
     for k in flight.used_indices() {
         core.load(&mut frame, flight.x_row(k), flight.u_row(k))
             .unwrap();
-        proj.push(&projector, frame.residual()).unwrap();
+        proj.push(&projector, &frame).unwrap();
     }
     // More samples than one task, and amplitudes from tiny to large.
     let faults: Vec<(usize, Vec<f64>)> = (0..n)
-        .map(|i| (i, evaluate::offline::amplitudes(model.sensors[i].std, 7)))
+        .map(|i| (i, evaluate::amplitudes(model.sensors[i].std, 7)))
         .collect();
-    let points = evaluate::offline::campaign(&projector, &proj, &faults).unwrap();
+    let points = evaluate::offline_campaign(&projector, &proj, &faults).unwrap();
     assert_eq!(points.len(), n * 7 * 4);
     let mut seen_partial = false;
     for p in &points {

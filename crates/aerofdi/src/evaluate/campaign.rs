@@ -6,10 +6,22 @@
 //! the fault is on from the first sample, so there is no fault-free stretch to learn a bias from,
 //! and no bias is compensated. Bias tracking is causal and belongs to the online campaign (the
 //! bias tracked up to the onset, then frozen) and to the end-to-end campaign (the monitor's own).
+//!
+//! **One model.** The model is prepared once by the core (`PreparedModel`); the offline
+//! projections, the online runs, the end-to-end monitors' fault directions and the timing all read
+//! it. What is campaign-specific is kept here: the fault-free residuals of each flight, the bias
+//! tracker's view of them, and the projector's cross-products of the directions.
+//!
+//! **Faults by the linear shortcut.** All three campaigns inject a step of `a` (normalised) on
+//! sensor `i` as `r = r₀ + a·w_i` (and `ρ = ρ₀ + a·w_ρi`), with `w_i` the constant column `i` of
+//! `W`: exact for the paper's linear model (eq 6), where the residual of `x + a·e_i` is that.
+//! A model whose residual is nonlinear in the sensors (derived signals, issue L) must instead load
+//! each faulty sample `x + a·e_i` through the core (`PreparedModel::load`, isolating along
+//! `PreparedModel::derive_directions`), here and in `online.rs`, `endtoend.rs` and `projection.rs`.
 
 use std::time::Instant;
 
-use aerofdi_core::{BeliefBank, Frame, Method};
+use aerofdi_core::{BeliefBank, Frame, Method, PreparedModel};
 
 use super::offline;
 use super::online::{FlightResiduals, Runner};
@@ -51,7 +63,7 @@ pub fn evaluate(
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.model_storage();
     let core = buffers.prepare(&mut storage)?;
-    let projector = Projector::new(model)?;
+    let projector = Projector::new(&core);
     let started = Instant::now();
     let total: usize = flights.iter().map(|f| f.used_rows()).sum();
     let mut projections = projector.projections(total);
@@ -103,7 +115,7 @@ pub fn evaluate(
                 .map_err(core_error)?;
             // The offline campaign (eq 48–49) scores the flight's own residuals: no bias
             // compensation, nothing learnt from a fault-free copy of the flight.
-            projections.push(&projector, &res.raw[start..])?;
+            projections.push(&projector, &frame)?;
             res.time.push(f.time[k]);
             res.row.push(k);
             res.starts.push(starts);
@@ -136,8 +148,7 @@ pub fn evaluate(
     let offline = offline::campaign(&projector, &projections, &fault_list)?;
     let offline_s = started.elapsed().as_secs_f64();
 
-    let w = model.w();
-    let runner = Runner::new(core, model, &w);
+    let runner = Runner::new(core, model);
     let mut summaries: Vec<EvaluatedFlight> = flights
         .iter()
         .map(|f| EvaluatedFlight {
@@ -169,11 +180,10 @@ pub fn evaluate(
 
         progress("end-to-end campaign");
         let started = Instant::now();
-        let std_x: Vec<f64> = model.sensors.iter().map(|s| s.std).collect();
         let (points, alarms) = endtoend::campaign(
             &buffers,
-            &w,
-            &std_x,
+            core.w(),
+            core.std_x(),
             &with_onsets,
             &fault_list,
             window,
@@ -207,7 +217,7 @@ pub fn evaluate(
         progress("Table 1 timing");
         let mut per_sample_ns = [0.0; Method::COUNT];
         for method in Method::ALL {
-            per_sample_ns[method.index()] = time_per_sample(&buffers, model, flights, method)?;
+            per_sample_ns[method.index()] = time_per_sample(&core, model, flights, method)?;
         }
         Some(Timings {
             projections_s,
@@ -231,24 +241,19 @@ pub fn evaluate(
         endtoend,
         false_alarms,
         traces,
-        storage: (
-            aerofdi_core::PreparedModel::storage_len(n, m),
-            Frame::len(n, m) + 2 * n,
-        ),
+        storage: (PreparedModel::storage_len(n, m), Frame::len(n, m) + 2 * n),
         timings,
     })
 }
 
 /// Best of three passes of load + isolate + bank update over the used samples, ns per sample.
 fn time_per_sample(
-    buffers: &ModelBuffers,
+    core: &PreparedModel<'_>,
     model: &ModelFile,
     flights: &[Flight],
     method: Method,
 ) -> Result<f64> {
-    let (n, m) = (model.n_x(), model.n_u());
-    let mut storage = buffers.model_storage();
-    let core = buffers.prepare(&mut storage)?;
+    let (n, m) = (core.n(), core.m());
     let mut frame_buf = vec![0.0; Frame::len(n, m)];
     let mut frame = Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
     let (mut errors, mut bank_buf) = (vec![0.0; n], vec![0.0; n]);

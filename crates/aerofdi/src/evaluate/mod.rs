@@ -2,10 +2,12 @@
 //! well it estimates the amplitude and how fast the Bayesian bank declares, as functions of the
 //! fault amplitude.
 //!
-//! * [`offline`]: step faults on every used sample, FIP (eq 48) and RFRE (eq 49), through the
-//!   projection fast path of [`projection`];
-//! * [`online`]: the bank started at equally spaced onsets, isolation delay (eq 50), and the belief
+//! * `offline.rs`: step faults on every used sample, FIP (eq 48) and RFRE (eq 49), through the
+//!   projection fast path of `projection.rs` ([`Projector`], [`Projections`]; the public way in is
+//!   [`offline_campaign`] on residuals loaded by the core);
+//! * `online.rs`: the bank started at equally spaced onsets, isolation delay (eq 50), and the belief
 //!   traces of Fig. 10–12;
+//! * `endtoend.rs`: the model's own detector from the start of the segment, and false alarms;
 //! * [`evaluate`] (`campaign.rs`) runs them on a model and its flights with the [`Settings`] and
 //!   the faulty sensors ([`faults`]) of `settings.rs`; [`Evaluation`] holds the results, which
 //!   `report` writes as CSV files and turns into the report.
@@ -15,10 +17,10 @@
 //! which are only taken when [`Settings::measure_time`] is set.
 
 mod campaign;
-pub mod endtoend;
-pub mod offline;
-pub mod online;
-pub mod projection;
+pub(crate) mod endtoend;
+pub(crate) mod offline;
+pub(crate) mod online;
+mod projection;
 mod settings;
 
 use std::path::PathBuf;
@@ -26,9 +28,10 @@ use std::path::PathBuf;
 use aerofdi_core::Method;
 
 pub use self::campaign::evaluate;
-use self::endtoend::{EndToEndPoint, FalseAlarms};
-use self::offline::OfflinePoint;
-use self::online::{OnlinePoint, Trace};
+pub use self::endtoend::{EndToEndPoint, FalseAlarms};
+pub use self::offline::{OfflinePoint, amplitudes, campaign as offline_campaign};
+pub use self::online::{OnlinePoint, Trace};
+pub use self::projection::{Decisions, Projections, Projector};
 pub use self::settings::{FaultySensor, Settings, faults};
 use crate::data::Flight;
 use crate::error::Result;

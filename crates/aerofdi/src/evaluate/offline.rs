@@ -4,7 +4,7 @@
 //!
 //! The work is split into tasks of one sensor and [`CHUNK`] consecutive samples, run in parallel
 //! with rayon; each task scores every amplitude and method on its samples through
-//! [`Projector::score`](super::projection::Projector::score). The partial sums are then added in task
+//! `Projector::score` (`projection.rs`). The partial sums are then added in task
 //! order, so the result does not depend on the number of threads or their scheduling.
 
 use aerofdi_core::Method;
@@ -64,11 +64,17 @@ pub fn amplitudes(a_max: f64, count: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Scores every `(sensor, amplitude)` of `faults` (sensor index and its amplitudes, in the
-/// sensor's unit) on the samples of `proj`, for all four methods. Points come out in the order
-/// sensor, amplitude, method ([`Method::ALL`]).
+/// The offline campaign (eq 48–49) on given residuals: scores a step on every `(sensor,
+/// amplitude)` of `faults` (sensor index and its amplitudes, in the sensor's unit) on every
+/// sample of `proj`, for all four methods, through the linear shortcut `r = r₀ + a·w_i`
+/// (`projection.rs`; linear models only). Points come out in the order sensor, amplitude, method
+/// ([`Method::ALL`]).
+///
+/// This is what [`evaluate`](super::evaluate) runs on its flights; to run it on residuals of
+/// one's own, prepare the model with the core, load each sample into a `Frame` and
+/// [`Projections::push`] it, as `benches/campaign.rs` does.
 pub fn campaign(
-    projector: &Projector,
+    projector: &Projector<'_>,
     proj: &Projections,
     faults: &[(usize, Vec<f64>)],
 ) -> Result<Vec<OfflinePoint>> {

@@ -3,8 +3,9 @@
 //! delay of eq 50, the time from `k_f` until the faulty sensor's belief first reaches the
 //! declaration threshold.
 //!
-//! Every sample goes through the core itself: `r = r₀ + a·w_i` is loaded with
-//! `ModelFile::load_residual`, isolated with `ModelFile::isolate` and fed to a `BeliefBank` with the
+//! Every sample goes through the core itself: `r = r₀ + a·w_i` (the linear shortcut of
+//! `campaign.rs`, exact for a linear model only) is loaded with
+//! `PreparedModel::load_residual`, isolated with `PreparedModel::isolate` and fed to a `BeliefBank` with the
 //! method's scaling (§5.2.1 by the mean fault-free distance, §5.2.2 by the second-smallest
 //! error), exactly as the core's `Monitor` does after `trigger()`.
 //!
@@ -57,11 +58,6 @@ impl FlightResiduals {
     /// Number of used samples.
     pub fn len(&self) -> usize {
         self.row.len()
-    }
-
-    /// Whether there is no used sample.
-    pub fn is_empty(&self) -> bool {
-        self.row.is_empty()
     }
 
     /// Indices (into the used samples) of the valid onsets for a window of `window` samples.
@@ -157,9 +153,6 @@ pub struct Runner<'a> {
     core: aerofdi_core::PreparedModel<'a>,
     n: usize,
     m: usize,
-    /// Column `i` of `W` is `w[k * n + i]`.
-    w: &'a [f64],
-    std_x: Vec<f64>,
     mean_maha_pr: &'a [f64],
     mean_maha_tr: &'a [f64],
     alpha_distance: f64,
@@ -183,18 +176,12 @@ struct Buffers {
 }
 
 impl<'a> Runner<'a> {
-    /// `core` prepared from `model`, `w` = `I − W_x` row-major.
-    pub fn new(
-        core: aerofdi_core::PreparedModel<'a>,
-        model: &'a ModelFile,
-        w: &'a [f64],
-    ) -> Runner<'a> {
+    /// `core` prepared from `model` (whose calibration and bank settings the runs use).
+    pub fn new(core: aerofdi_core::PreparedModel<'a>, model: &'a ModelFile) -> Runner<'a> {
         Runner {
             core,
             n: core.n(),
             m: core.m(),
-            w,
-            std_x: model.sensors.iter().map(|s| s.std).collect(),
             mean_maha_pr: &model.calibration.mean_distance_maha_pr,
             mean_maha_tr: &model.calibration.mean_distance_maha_tr,
             alpha_distance: model.bayes.alpha_distance,
@@ -239,7 +226,8 @@ impl<'a> Runner<'a> {
                 sensor: Some(sensor),
             }));
         }
-        let a = amplitude / self.std_x[sensor];
+        let a = amplitude / self.core.std_x()[sensor];
+        let w = self.core.w();
         let alpha = method.bank_alpha(self.alpha_distance);
         let scaling = method.scaling(self.mean_maha_pr, self.mean_maha_tr);
         let mut frame = Frame::new(n, self.m, &mut buf.frame).map_err(core_error)?;
@@ -250,7 +238,7 @@ impl<'a> Runner<'a> {
             // runs, exactly as in the monitor.
             for (k, r) in buf.r.iter_mut().enumerate() {
                 let bias = flight.raw[onset * n + k] - flight.r0[onset * n + k];
-                *r = flight.raw[s * n + k] - bias + a * self.w[k * n + sensor];
+                *r = flight.raw[s * n + k] - bias + a * w[k * n + sensor];
             }
             self.core
                 .load_residual(&mut frame, &buf.r)
@@ -365,5 +353,27 @@ impl<'a> Runner<'a> {
             onset_time: flight.time[onset],
             points,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Moved from `tests/evaluate_campaign.rs` (`onsets_lie_in_contiguous_used_runs_with_a_full_window`)
+    /// when `evaluate::online` became crate-private: the onset rules on a hand-made set of rows.
+    #[test]
+    fn onsets_need_a_full_window_of_consecutive_used_rows() {
+        let res = FlightResiduals {
+            time: vec![0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 0.8],
+            row: vec![0, 1, 2, 5, 6, 7, 8],
+            starts: vec![true, false, false, false, false, false, false],
+            r0: vec![0.0; 7 * 4],
+            raw: vec![0.0; 7 * 4],
+        };
+        assert_eq!(res.valid_onsets(3), vec![0, 3, 4]);
+        assert_eq!(res.valid_onsets(5), Vec::<usize>::new());
+        assert_eq!(res.onsets(3, 2), vec![0, 4]);
+        assert_eq!(res.onset_at(3, 0.5), Some(3));
     }
 }

@@ -8,62 +8,57 @@
 //! * Maha-Pr (eq 13–16): `c_j = (S_r⁻¹ w̄_j)ᵀ r = c_j⁰ + a·(S_r⁻¹ w̄_j)ᵀ w_i`, with
 //!   `‖r‖² = ‖r₀‖² + 2a·w_iᵀ r₀ + a²‖w_i‖²` and `rᵀS_r⁻¹r = r₀ᵀS_r⁻¹r₀ + 2a·w_iᵀS_r⁻¹r₀ + a²·w_iᵀS_r⁻¹w_i`.
 //!
-//! So [`Projections::push`] computes `p⁰`, `t⁰`, `c⁰`, `r₀` and three norms once per sample
-//! (O(n²)), and [`Projector::isolate`] decides one `(i, a)` for all four methods in O(n), with the
-//! same decision rules as `aerofdi_core::PreparedModel::isolate` (ties to the lowest index; `None` when
-//! `‖r‖² = 0` or `‖ρ‖² = 0`): Maha-Pr is `argmin_j q_j − 2|c_j|/‖r‖` (the core's `e_j²` minus a
-//! term common to all `j`), RBE-Pr `argmax_j |p_j|`, Maha-Tr and RBE-Tr `argmax_j |t_j|`.
-//! [`Projector::score`], the campaign's kernel, evaluates the same expressions for all the
-//! amplitudes of a sensor at once and only asks whether the faulty sensor wins, so its counts are
-//! exactly those of [`Projector::isolate`] (the benchmark and the numpy baseline agree on them).
+//! **Linear models only.** The identity `r = r₀ + a·w_i` with a constant `w_i` (a column of `W`)
+//! holds because the residual is linear in the sensors (eq 6). Where it is not (derived signals,
+//! issue L), the direction of a fault depends on the sample and on `a`, and a campaign must load
+//! each faulty sample through the core (`PreparedModel::load`, with per-sample directions from
+//! `PreparedModel::derive_directions`) instead of this shortcut.
 //!
-//! **Agreement with the core.** Both compute the same quantities, but in a different order of
+//! Nothing of the model is derived here: [`Projector::new`] takes the core's prepared model and
+//! reads its directions (`PreparedModel::directions`: `w̄_j`, `w̄_ρj`, `S_r⁻¹ w̄_j`, `q_j` and the
+//! norms), adding only their cross-products for a step on each sensor (`g`, the campaign's own).
+//! [`Projections::push`] takes `r₀`, `ρ₀` and the three norms from the core's frame and adds the
+//! projections `p⁰`, `t⁰`, `c⁰` (O(n²) per sample), and [`Projector::isolate`] decides one
+//! `(i, a)` for all four methods in O(n), with the same decision rules as
+//! `aerofdi_core::PreparedModel::isolate` (ties to the lowest index; `None` when `‖r‖² = 0` or
+//! `‖ρ‖² = 0`): Maha-Pr is `argmin_j q_j − 2|c_j|/‖r‖` (the core's `e_j²` minus a term common to
+//! all `j`), RBE-Pr `argmax_j |p_j|`, Maha-Tr and RBE-Tr `argmax_j |t_j|`. `Projector::score`,
+//! the campaign's kernel, evaluates the same expressions for all the amplitudes of a sensor at
+//! once and only asks whether the faulty sensor wins, so its counts are exactly those of
+//! [`Projector::isolate`] (the benchmark and the numpy baseline agree on them).
+//!
+//! **Agreement with the core.** Both use the same prepared quantities, but in a different order of
 //! floating-point operations (`w̄ᵀ(r₀ + a w_i)` against `w̄ᵀr₀ + a·w̄ᵀw_i`), so the scores differ by a
 //! few ulps and the decisions can differ only where two sensors' scores are equal to within that
 //! rounding (an exact tie, in real data practically never). The tests check exact agreement of the
 //! decisions away from such near-ties and count them.
 
-use aerofdi_core::Method;
+use aerofdi_core::{Directions, Frame, Method, PreparedModel, Validity};
 use multiversion::multiversion;
-use nalgebra::DMatrix;
 
 use crate::error::{Error, EvaluateErrorKind, ModelErrorKind, Result};
-use crate::model::ModelFile;
 
-/// The fault directions and their cross-products, precomputed from a model (O(n³), once).
+/// The cross-products of the fault directions that the linear shortcut needs, on top of the
+/// core's prepared model (whose directions, `S_r⁻¹ w̄_j` and norms it reads: it derives nothing
+/// of the model itself). O(n³), once.
 #[derive(Debug, Clone)]
-pub struct Projector {
+pub struct Projector<'s> {
+    core: PreparedModel<'s>,
+    dirs: Directions<'s>,
     n: usize,
-    std_x: Vec<f64>,
-    /// Row `j`: `w̄_j`.
-    wbar: Vec<f64>,
-    /// Row `j`: `S_r⁻¹ w̄_j`.
-    sinv_wbar: Vec<f64>,
-    /// `q_j = w̄_jᵀ S_r⁻¹ w̄_j`.
-    q: Vec<f64>,
-    /// Row `j`: `w̄_ρj`.
-    wrho_bar: Vec<f64>,
-    /// `W_t` (n×n).
-    w_t: Vec<f64>,
-    /// `S_r⁻¹` (n×n).
-    sinv: Vec<f64>,
-    /// `‖w_j‖`, `‖w_ρj‖`.
-    w_norm: Vec<f64>,
-    wrho_norm: Vec<f64>,
     /// Row `i`, entry `j`: `w̄_jᵀ w_i` (RBE-Pr), `w̄_ρjᵀ w_ρi` (transformed), `(S_r⁻¹ w̄_j)ᵀ w_i`
-    /// (Maha-Pr), `W[j][i]` (the primary residual estimate of the distance methods, eq 19/35).
+    /// (Maha-Pr): how a step on sensor `i` moves the projections on direction `j`.
     g_pr: Vec<f64>,
     g_tr: Vec<f64>,
     g_mp: Vec<f64>,
-    w_col: Vec<f64>,
     /// `‖w_i‖²`, `w_iᵀ S_r⁻¹ w_i`, `‖w_ρi‖²`.
     ww: Vec<f64>,
     wsw: Vec<f64>,
     wrwr: Vec<f64>,
 }
 
-/// The per-sample projections of the fault-free residuals of a set of samples, row-major
-/// `samples × n` (see the module docs).
+/// The per-sample projections of the residuals of a set of samples, row-major `samples × n`
+/// (see the module docs).
 #[derive(Debug, Clone, Default)]
 pub struct Projections {
     n: usize,
@@ -75,8 +70,6 @@ pub struct Projections {
     r_norm2: Vec<f64>,
     rho_norm2: Vec<f64>,
     maha2: Vec<f64>,
-    /// Scratch for `ρ₀` (n).
-    rho: Vec<f64>,
 }
 
 /// The decisions of the four methods on one sample, in `Method::ALL` order: the isolated sensor
@@ -88,111 +81,50 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).fold(0.0, |acc, (x, y)| acc + x * y)
 }
 
-impl Projector {
-    /// From a model file: `W = I − W_x`, `S_r`, `W_t` and σ_x.
-    pub fn new(model: &ModelFile) -> Result<Projector> {
-        let n = model.n_x();
-        let w = model.w();
-        let std_x: Vec<f64> = model.sensors.iter().map(|s| s.std).collect();
-        Projector::from_matrices(
+impl<'s> Projector<'s> {
+    /// The projector of a model prepared by the core (`aerofdi_core::PreparedModel::new`): its
+    /// constant directions `w̄_j`, `w̄_ρj`, `S_r⁻¹ w̄_j`, `q_j = w̄_jᵀ S_r⁻¹ w̄_j` and norms
+    /// (`PreparedModel::directions`, eq 13–39), and their cross-products for a step on each
+    /// sensor (O(n³)).
+    pub fn new(core: &PreparedModel<'s>) -> Projector<'s> {
+        let n = core.n();
+        let dirs = core.directions();
+        let (wbar, sinv_wbar, wrho_bar) = (dirs.wbar(), dirs.sinv_wbar(), dirs.wrho_bar());
+        let (w_norm, wrho_norm, q) = (dirs.w_norm(), dirs.wrho_norm(), dirs.wbar_sinv_wbar());
+        let rows = |m: &'s [f64]| m.chunks_exact(n);
+        let mut g_pr = Vec::with_capacity(n * n);
+        let mut g_tr = Vec::with_capacity(n * n);
+        let mut g_mp = Vec::with_capacity(n * n);
+        for ((wi, wri), (&wn, &wrn)) in rows(wbar)
+            .zip(rows(wrho_bar))
+            .zip(w_norm.iter().zip(wrho_norm))
+        {
+            for ((wj, wrj), sj) in rows(wbar).zip(rows(wrho_bar)).zip(rows(sinv_wbar)) {
+                g_pr.push(dot(wj, wi) * wn);
+                g_tr.push(dot(wrj, wri) * wrn);
+                g_mp.push(dot(sj, wi) * wn);
+            }
+        }
+        let ww: Vec<f64> = w_norm.iter().map(|w| w * w).collect();
+        let wsw = q.iter().zip(&ww).map(|(q, ww)| q * ww).collect();
+        let wrwr = wrho_norm.iter().map(|w| w * w).collect();
+        Projector {
+            core: *core,
+            dirs,
             n,
-            &w,
-            &ModelFile::flat(&model.residual_covariance),
-            &ModelFile::flat(&model.transform),
-            &std_x,
-        )
-    }
-
-    /// From row-major `W` (n×n), `S_r` (n×n, positive definite), `W_t` (n×n) and σ_x (n).
-    pub fn from_matrices(
-        n: usize,
-        w: &[f64],
-        s_r: &[f64],
-        w_t: &[f64],
-        std_x: &[f64],
-    ) -> Result<Projector> {
-        let bad = |kind: ModelErrorKind| Error::model("<model>", kind);
-        let nn = n * n;
-        if n < 2 || w.len() != nn || s_r.len() != nn || w_t.len() != nn || std_x.len() != n {
-            return Err(bad(ModelErrorKind::CampaignSizes { n }));
-        }
-        let s = DMatrix::from_row_slice(n, n, s_r);
-        let chol = s
-            .cholesky()
-            .ok_or_else(|| bad(ModelErrorKind::CovarianceNotPositiveDefinite))?;
-        let sinv_m = chol.inverse();
-        let sinv: Vec<f64> = (0..nn).map(|k| sinv_m[(k / n, k % n)]).collect();
-        let mut wbar = vec![0.0; nn];
-        let mut w_norm = vec![0.0; n];
-        let mut wrho_bar = vec![0.0; nn];
-        let mut wrho_norm = vec![0.0; n];
-        let mut col = vec![0.0; n];
-        for j in 0..n {
-            for (k, c) in col.iter_mut().enumerate() {
-                *c = w[k * n + j];
-            }
-            let norm = dot(&col, &col).sqrt();
-            // W_ρ = W_t W (eq 26): column j is W_t w_j.
-            let mut norm_rho = 0.0;
-            for k in 0..n {
-                let v = dot(&w_t[k * n..(k + 1) * n], &col);
-                wrho_bar[j * n + k] = v;
-                norm_rho += v * v;
-            }
-            let norm_rho = norm_rho.sqrt();
-            if !(norm > 0.0 && norm.is_finite() && norm_rho > 0.0 && norm_rho.is_finite()) {
-                return Err(bad(ModelErrorKind::ZeroFaultDirection { sensor: j }));
-            }
-            for k in 0..n {
-                wbar[j * n + k] = col[k] / norm;
-                wrho_bar[j * n + k] /= norm_rho;
-            }
-            w_norm[j] = norm;
-            wrho_norm[j] = norm_rho;
-        }
-        let mut sinv_wbar = vec![0.0; nn];
-        let mut q = vec![0.0; n];
-        for j in 0..n {
-            for k in 0..n {
-                sinv_wbar[j * n + k] = dot(&sinv[k * n..(k + 1) * n], &wbar[j * n..(j + 1) * n]);
-            }
-            q[j] = dot(&wbar[j * n..(j + 1) * n], &sinv_wbar[j * n..(j + 1) * n]);
-        }
-        let (mut g_pr, mut g_tr, mut g_mp, mut w_col) =
-            (vec![0.0; nn], vec![0.0; nn], vec![0.0; nn], vec![0.0; nn]);
-        let (mut ww, mut wsw, mut wrwr) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-        for i in 0..n {
-            let wi = &wbar[i * n..(i + 1) * n];
-            let wri = &wrho_bar[i * n..(i + 1) * n];
-            for j in 0..n {
-                g_pr[i * n + j] = dot(&wbar[j * n..(j + 1) * n], wi) * w_norm[i];
-                g_tr[i * n + j] = dot(&wrho_bar[j * n..(j + 1) * n], wri) * wrho_norm[i];
-                g_mp[i * n + j] = dot(&sinv_wbar[j * n..(j + 1) * n], wi) * w_norm[i];
-                w_col[i * n + j] = w[j * n + i];
-            }
-            ww[i] = w_norm[i] * w_norm[i];
-            wsw[i] = q[i] * ww[i];
-            wrwr[i] = wrho_norm[i] * wrho_norm[i];
-        }
-        Ok(Projector {
-            n,
-            std_x: std_x.to_vec(),
-            wbar,
-            sinv_wbar,
-            q,
-            wrho_bar,
-            w_t: w_t.to_vec(),
-            sinv,
-            w_norm,
-            wrho_norm,
             g_pr,
             g_tr,
             g_mp,
-            w_col,
             ww,
             wsw,
             wrwr,
-        })
+        }
+    }
+
+    /// `W[j][i]`: entry `j` of the fault direction `w_i` (eq 6), the step's part of `r_j`.
+    #[inline]
+    fn w(&self, j: usize, i: usize) -> f64 {
+        self.core.w()[j * self.n + i]
     }
 
     /// Number of sensors.
@@ -201,8 +133,8 @@ impl Projector {
     }
 
     /// σ_x, the de-normalisation of eq 45.
-    pub fn std_x(&self) -> &[f64] {
-        &self.std_x
+    pub fn std_x(&self) -> &'s [f64] {
+        self.core.std_x()
     }
 
     /// Empty projections with room for `samples` samples.
@@ -217,7 +149,6 @@ impl Projector {
             r_norm2: Vec::with_capacity(samples),
             rho_norm2: Vec::with_capacity(samples),
             maha2: Vec::with_capacity(samples),
-            rho: vec![0.0; n],
         }
     }
 
@@ -237,17 +168,16 @@ impl Projector {
             &proj.t0[row.clone()],
             &proj.c0[row],
         );
-        let (g_pr, g_tr, g_mp, w_col) = (
+        let (g_pr, g_tr, g_mp) = (
             &self.g_pr[gi.clone()],
             &self.g_tr[gi.clone()],
-            &self.g_mp[gi.clone()],
-            &self.w_col[gi],
+            &self.g_mp[gi],
         );
+        let (w_norm, wrho_norm) = (self.dirs.w_norm(), self.dirs.wrho_norm());
         let mut out: Decisions = [None; Method::COUNT];
-        let r_norm2 = proj.r_norm2[s] + a * (2.0 * self.w_norm[i] * p0[i] + a * self.ww[i]);
-        let maha2 = proj.maha2[s] + a * (2.0 * self.w_norm[i] * c0[i] + a * self.wsw[i]);
-        let rho_norm2 =
-            proj.rho_norm2[s] + a * (2.0 * self.wrho_norm[i] * t0[i] + a * self.wrwr[i]);
+        let r_norm2 = proj.r_norm2[s] + a * (2.0 * w_norm[i] * p0[i] + a * self.ww[i]);
+        let maha2 = proj.maha2[s] + a * (2.0 * w_norm[i] * c0[i] + a * self.wsw[i]);
+        let rho_norm2 = proj.rho_norm2[s] + a * (2.0 * wrho_norm[i] * t0[i] + a * self.wrwr[i]);
         // As the core's `Validity`: any non-finite norm makes the sample unusable.
         if !(r_norm2.is_finite() && maha2.is_finite() && rho_norm2.is_finite()) {
             return out;
@@ -255,23 +185,24 @@ impl Projector {
         if r_norm2 > 0.0 {
             // RBE-Pr: argmax |p_j|, Â = p_iF / ‖w_iF‖ (eq 21).
             let (j, p) = argmax_abs(p0, g_pr, a);
-            out[2] = Some((j, p / self.w_norm[j]));
+            out[2] = Some((j, p / w_norm[j]));
             // Maha-Pr: argmin q_j − 2|c_j|/‖r‖, Â = r_iF (eq 19).
             let inv = 1.0 / r_norm2.sqrt();
             let mut best = (0usize, f64::INFINITY);
-            for (j, ((&c, &g), &q)) in c0.iter().zip(g_mp).zip(&self.q).enumerate() {
+            let q = self.dirs.wbar_sinv_wbar();
+            for (j, ((&c, &g), &q)) in c0.iter().zip(g_mp).zip(q).enumerate() {
                 let key = q - 2.0 * (c + a * g).abs() * inv;
                 if key < best.1 {
                     best = (j, key);
                 }
             }
-            out[0] = Some((best.0, r0[best.0] + a * w_col[best.0]));
+            out[0] = Some((best.0, r0[best.0] + a * self.w(best.0, i)));
         }
         if rho_norm2 > 0.0 {
             let (j, t) = argmax_abs(t0, g_tr, a);
             // Maha-Tr: Â = r_iF (eq 35); RBE-Tr: Â = t_iF / ‖w_ρiF‖ (eq 37, 39).
-            out[1] = Some((j, r0[j] + a * w_col[j]));
-            out[3] = Some((j, t / self.wrho_norm[j]));
+            out[1] = Some((j, r0[j] + a * self.w(j, i)));
+            out[3] = Some((j, t / wrho_norm[j]));
         }
         out
     }
@@ -280,14 +211,14 @@ impl Projector {
 /// Correct isolations and the sum of `|Â − A|/|A|` over them (0 for `A = 0`), for one method and
 /// amplitude.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Tally {
-    pub isolated: usize,
-    pub error_sum: f64,
+pub(crate) struct Tally {
+    pub(crate) isolated: usize,
+    pub(crate) error_sum: f64,
 }
 
 /// Per-task scratch of [`Projector::score`]: one value per amplitude, allocated once per task.
 #[derive(Debug, Clone, Default)]
-pub struct Scratch {
+pub(crate) struct Scratch {
     a: Vec<f64>,
     inv: Vec<f64>,
     valid_pr: Vec<bool>,
@@ -330,7 +261,7 @@ impl Scratch {
 /// version gives the same bits as the portable build.
 #[multiversion(targets("x86_64+avx512f", "x86_64+avx2"))]
 fn score_kernel(
-    projector: &Projector,
+    projector: &Projector<'_>,
     proj: &Projections,
     samples: std::ops::Range<usize>,
     i: usize,
@@ -341,14 +272,14 @@ fn score_kernel(
     projector.score_portable(proj, samples, i, amps, scratch, tally);
 }
 
-impl Projector {
+impl Projector<'_> {
     /// Scores a step on sensor `i` for every amplitude of `amps` (sensor's unit) on the samples
     /// `samples` of `proj`, adding to `tally[k * Method::COUNT + method]`. The decisions are those of
     /// [`Projector::isolate`], computed with the very same expressions, but with the amplitudes
     /// in the innermost loop (so that it vectorises) and only asking whether sensor `i` wins:
     /// with ties to the lowest index, `i` wins an argmax iff every `j < i` scores strictly less
     /// and every `j > i` no more (and the reverse for Maha-Pr's argmin). O(n) per amplitude.
-    pub fn score(
+    pub(crate) fn score(
         &self,
         proj: &Projections,
         samples: std::ops::Range<usize>,
@@ -390,7 +321,7 @@ impl Projector {
         let n = self.n;
         let len = amps.len();
         scratch.resize(len);
-        let sigma = self.std_x[i];
+        let sigma = self.core.std_x()[i];
         for (a, amp) in scratch.a.iter_mut().zip(amps) {
             *a = amp / sigma;
         }
@@ -400,7 +331,11 @@ impl Projector {
             &self.g_tr[gi.clone()],
             &self.g_mp[gi],
         );
-        let (wn, wrn, q) = (self.w_norm[i], self.wrho_norm[i], &self.q);
+        let (wn, wrn, q) = (
+            self.dirs.w_norm()[i],
+            self.dirs.wrho_norm()[i],
+            self.dirs.wbar_sinv_wbar(),
+        );
         for s in samples {
             let row = s * n..(s + 1) * n;
             let (r0, p0, t0, c0) = (
@@ -477,7 +412,7 @@ impl Projector {
             for (k, &amp) in amps.iter().enumerate() {
                 let a = a[k];
                 // Â of sensor i (W_ii = 1): r_i, r_i, p_i/‖w_i‖, t_i/‖w_ρi‖ (eq 19, 35, 21, 37).
-                let r_i = r0[i] + a * self.w_col[i * n + i];
+                let r_i = r0[i] + a * self.w(i, i);
                 let estimates = [
                     (valid_pr[k] && win_m[k], r_i),
                     (valid_tr[k] && win_t[k], r_i),
@@ -523,35 +458,44 @@ impl Projections {
         self.r_norm2.is_empty()
     }
 
-    /// Appends one fault-free primary residual `r₀` (n, normalised units): O(n²), no allocation
-    /// within the capacity given to [`Projector::projections`]. A non-finite `r₀` is kept; every
-    /// decision on it is then `None`, as in the core.
-    pub fn push(&mut self, projector: &Projector, r0: &[f64]) -> Result<()> {
+    /// Appends the sample loaded in `frame` by the core (`PreparedModel::load` or `load_residual`
+    /// with the projector's model): its `r₀`, `ρ₀`, `‖r₀‖²`, `‖ρ₀‖²` and `r₀ᵀ S_r⁻¹ r₀` come from the
+    /// frame, and the projections on every direction are O(n²), with no allocation within the
+    /// capacity given to [`Projector::projections`]. A frame that is not `Validity::Finite` is
+    /// kept as NaN; every decision on it is then `None`, as in the core.
+    pub fn push(&mut self, projector: &Projector<'_>, frame: &Frame<'_>) -> Result<()> {
         let n = self.n;
+        let (r0, rho) = (frame.residual(), frame.transformed());
         if r0.len() != n || projector.n != n {
             return Err(Error::model(
                 "<model>",
                 ModelErrorKind::ResidualLength { len: r0.len(), n },
             ));
         }
-        for (k, rho) in self.rho.iter_mut().enumerate() {
-            *rho = dot(&projector.w_t[k * n..(k + 1) * n], r0);
+        if frame.validity() != Validity::Finite {
+            for v in [&mut self.r0, &mut self.p0, &mut self.t0, &mut self.c0] {
+                v.extend(std::iter::repeat_n(f64::NAN, n));
+            }
+            for v in [&mut self.r_norm2, &mut self.rho_norm2, &mut self.maha2] {
+                v.push(f64::NAN);
+            }
+            return Ok(());
         }
-        let mut maha2 = 0.0;
-        for (k, &rk) in r0.iter().enumerate() {
-            maha2 += rk * dot(&projector.sinv[k * n..(k + 1) * n], r0);
-        }
+        let dirs = &projector.dirs;
         self.r0.extend_from_slice(r0);
-        for j in 0..n {
-            let row = j * n..(j + 1) * n;
-            self.p0.push(dot(&projector.wbar[row.clone()], r0));
-            self.t0
-                .push(dot(&projector.wrho_bar[row.clone()], &self.rho));
-            self.c0.push(dot(&projector.sinv_wbar[row], r0));
+        let rows = dirs
+            .wbar()
+            .chunks_exact(n)
+            .zip(dirs.wrho_bar().chunks_exact(n))
+            .zip(dirs.sinv_wbar().chunks_exact(n));
+        for ((wbar_j, wrho_bar_j), sinv_wbar_j) in rows {
+            self.p0.push(dot(wbar_j, r0));
+            self.t0.push(dot(wrho_bar_j, rho));
+            self.c0.push(dot(sinv_wbar_j, r0));
         }
-        self.r_norm2.push(dot(r0, r0));
-        self.rho_norm2.push(dot(&self.rho, &self.rho));
-        self.maha2.push(maha2);
+        self.r_norm2.push(frame.residual_norm2());
+        self.rho_norm2.push(frame.statistic());
+        self.maha2.push(frame.mahalanobis2());
         Ok(())
     }
 }

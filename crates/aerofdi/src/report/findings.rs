@@ -2,11 +2,11 @@
 //! attention, and which of the paper's findings hold on the evaluated data. Everything here is
 //! computed from an [`Evaluation`] and its [`ModelFile`]; the HTML only renders it.
 
-use aerofdi_core::Method;
+use aerofdi_core::{Directions, Method};
 
 use super::campaign_figures::method_label;
-use crate::evaluate::online::OnlinePoint;
-use crate::evaluate::{Evaluation, FaultySensor};
+use crate::bridge::ModelBuffers;
+use crate::evaluate::{Evaluation, FaultySensor, OnlinePoint};
 use crate::model::ModelFile;
 
 /// FIP level of the amplitude criterion (Table 5's criterion, §8).
@@ -246,36 +246,17 @@ fn endtoend_at_max(ev: &Evaluation, method: Method, f: &FaultySensor) -> Option<
     Some(at(-f.max_fault)?.min(at(f.max_fault)?))
 }
 
-/// Cosine between the fault directions of sensors `i` and `j` in the transformed residual space
-/// (`w_ρ = T w`), the quantity Maha-Tr and RBE-Tr isolate by (docs/method.md).
-fn transformed_directions(model: &ModelFile) -> Vec<Vec<f64>> {
-    let n = model.n_x();
-    let w = model.w();
-    (0..n)
-        .map(|j| {
-            (0..n)
-                .map(|r| {
-                    (0..n)
-                        .map(|k| model.transform[r][k] * w[k * n + j])
-                        .sum::<f64>()
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// The sensor whose fault direction is closest to `i`'s, with `|cos|`.
-pub fn nearest_direction(model: &ModelFile, i: usize) -> Option<(usize, f64)> {
-    let dirs = transformed_directions(model);
-    let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
-    let ni = norm(dirs.get(i)?);
-    dirs.iter()
+/// The sensor whose fault direction is closest to `i`'s in the transformed residual space, with
+/// `|cos|`: the cosine of the normalised `w̄_ρi`, `w̄_ρj` (`w_ρ = W_t w`, eq 26) of the model the
+/// core prepared, the quantity Maha-Tr and RBE-Tr isolate by (docs/method.md).
+pub fn nearest_direction(directions: &Directions<'_>, i: usize) -> Option<(usize, f64)> {
+    let n = directions.n();
+    let rows = directions.wrho_bar();
+    let wi = rows.get(i * n..(i + 1) * n)?;
+    rows.chunks_exact(n)
         .enumerate()
         .filter(|(j, _)| *j != i)
-        .map(|(j, d)| {
-            let dot: f64 = d.iter().zip(&dirs[i]).map(|(a, b)| a * b).sum();
-            (j, (dot / (ni * norm(d))).abs())
-        })
+        .map(|(j, wj)| (j, wj.iter().zip(wi).map(|(a, b)| a * b).sum::<f64>().abs()))
         .filter(|(_, c)| c.is_finite())
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
@@ -349,12 +330,20 @@ fn campaign_attention(
                  (mean {mean:.3} {u}, std {std:.3} {u})"
             )
         } else {
-            let near = nearest_direction(model, f.sensor).map_or(String::new(), |(j, c)| {
-                format!(
-                    "; nearest fault direction: {} (|cos| = {c:.2})",
-                    model.sensors[j].name
-                )
-            });
+            // The campaign prepared this very model, so preparing it again cannot fail; were it
+            // to, only this hint would be left out.
+            let buffers = ModelBuffers::new(model);
+            let mut storage = buffers.model_storage();
+            let near = buffers
+                .prepare(&mut storage)
+                .ok()
+                .and_then(|core| nearest_direction(&core.directions(), f.sensor))
+                .map_or(String::new(), |(j, c)| {
+                    format!(
+                        "; nearest fault direction: {} (|cos| = {c:.2})",
+                        model.sensors[j].name
+                    )
+                });
             format!(
                 "the fault-free bias does not explain it, A_M being {margin:.1} evaluation σ \
                  beyond it{near}"
