@@ -17,17 +17,17 @@ pub mod evaluate;
 pub mod export;
 pub mod fleet;
 pub mod identify;
-pub mod inject;
 pub mod model;
 pub mod output;
 pub mod owned_monitor;
+mod place;
 pub mod report;
 pub mod stream;
 
 /// The isolation methods, as the `no_std` core names them.
 pub use aerofdi_core::Method;
 pub use config::Config;
-pub use data::Flight;
+pub use data::{Flight, inject};
 pub use error::{Error, Result};
 pub use identify::{FitParams, fit};
 pub use model::ModelFile;

@@ -8,15 +8,20 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{ConfigErrorKind, Error, Result};
+use crate::error::{Error, Result};
 
+mod error;
 mod rule;
 mod signal;
 mod validate;
 
 pub(crate) use validate::ConfigFault;
 
-pub use rule::{Comparison, Condition, RuleError, SampleRule};
+pub(crate) use error::ConfigMessage;
+pub use error::{Allowed, ConfigErrorKind};
+
+pub use error::RuleError;
+pub use rule::{Comparison, Condition, SampleRule};
 pub use signal::{DEFAULT_MAX_GAP_S, InputConfig, Resample, SensorConfig, SignalConfig, Source};
 
 /// One aircraft's configuration, as read from a TOML file.

@@ -5,6 +5,8 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
+use super::RuleError;
+
 /// Comparison operator of a [`Condition`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Comparison {
@@ -110,23 +112,6 @@ impl SampleRule {
     pub fn columns(&self) -> impl Iterator<Item = &str> {
         self.conditions.iter().map(|c| c.column.as_str())
     }
-}
-
-/// Why a sample rule's text cannot be read; `rule` is the whole text.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum RuleError {
-    /// A part between `and`s is not three words.
-    #[error("sample rule `{rule}`: `{part}` is not of the form `column > number`")]
-    NotACondition { rule: String, part: String },
-    #[error("sample rule `{rule}`: unknown comparison `{comparison}` (use >, >=, < or <=)")]
-    UnknownComparison { rule: String, comparison: String },
-    #[error("sample rule `{rule}`: `{value}` is not a number")]
-    NotANumber { rule: String, value: String },
-    #[error("sample rule `{rule}`: `{value}` is not finite")]
-    NotFinite { rule: String, value: f64 },
-    #[error("sample rule is empty")]
-    Empty,
 }
 
 /// Splits on the word `and` (whitespace-separated), keeping empty parts so that they error.

@@ -12,8 +12,9 @@ use crate::error::{DataErrorKind, Error, Result, Row};
 /// Largest resampling grid of a log (a guard against corrupt timestamps): 100 h at 1 kHz.
 const MAX_GRID_ROWS: usize = 360_000_000;
 
-/// A table's rows: time and one raw column per [`Plan::wanted`], and how to name row `k`.
-pub(crate) struct Table {
+/// A table's rows: time and one raw column per [`Plan::wanted`] (in its order, raw: before the
+/// unit conversion), and how to name row `k`. Its time column must step by `data.sample_time`.
+pub struct Table {
     pub time: Vec<f64>,
     pub columns: Vec<Vec<f64>>,
     /// Name of the time column as found, for messages.

@@ -19,9 +19,11 @@
 pub mod columns;
 mod csv;
 pub mod dataflash;
+mod error;
 mod flight;
 mod format;
 mod grid;
+pub mod inject;
 pub mod inspect;
 #[cfg(feature = "parquet")]
 pub mod parquet;
@@ -39,17 +41,19 @@ use std::path::{Path, PathBuf};
 
 pub use self::csv::Header;
 pub use self::csv::read_csv;
+pub(crate) use self::error::DataMessage;
+pub use self::error::{DataErrorKind, FaultSpecError, MissingCell};
 pub use self::flight::Flight;
 pub use self::format::Format;
-pub(crate) use self::grid::Table;
+pub use self::grid::Table;
 pub use self::grid::{Series, Signals};
 use self::grid::{log_signals, table_signals};
 pub use self::plan::{Plan, Wanted};
 use self::select::flight_of;
-use self::source::Samples;
+pub use self::source::{LogSource, Samples, series_of};
 
 use crate::config::Config;
-use crate::error::{DataErrorKind, Error, Result};
+use crate::error::{Error, Result};
 
 /// Reads one flight log, choosing the reader by the file's extension (see [`Format::of`]).
 pub fn read_flight(path: &Path, config: &Config) -> Result<Flight> {
@@ -71,7 +75,25 @@ pub fn read_signals(path: &Path, config: &Config) -> Result<Signals> {
 
 /// The signals of `plan` from the file `path` of `format`, on their grid.
 fn read_signals_as(path: &Path, config: &Config, plan: &Plan, format: Format) -> Result<Signals> {
-    match format.open(path)?.samples(plan)? {
+    signals_from(format.open(path)?.as_ref(), path, config, plan)
+}
+
+/// Reads one flight through a reader of one's own (a format the crate does not know): `source`
+/// is the file `path` opened by its [`LogSource`]; the rest is as [`read_flight`].
+pub fn read_flight_from(source: &dyn LogSource, path: &Path, config: &Config) -> Result<Flight> {
+    let plan = Plan::of(config);
+    let signals = signals_from(source, path, config, &plan)?;
+    flight_of(signals, config, &plan)
+}
+
+/// The signals of `plan` from `source` (the file `path`), on their grid.
+fn signals_from(
+    source: &dyn LogSource,
+    path: &Path,
+    config: &Config,
+    plan: &Plan,
+) -> Result<Signals> {
+    match source.samples(plan)? {
         Samples::Table(table) => table_signals(path, config, plan, table),
         Samples::Series(series) => log_signals(path, config, plan, series),
     }

@@ -1,14 +1,16 @@
 //! The reader every flight-file format implements: open a file, describe what it holds, and
 //! deliver the samples of the signals a [`Plan`] wants, as a table on the sample grid or as each
-//! signal's own time series.
+//! signal's own time series. It is public so that a format outside the crate can be read:
+//! implement [`LogSource`] and pass the reader to [`read_flight_from`](crate::data::read_flight_from);
+//! the grid, the unit conversions and the sample rule come with it.
 
 use std::path::Path;
 
 use crate::data::{Plan, Series, Table};
 use crate::error::Result;
 
-/// The samples of the signals of a [`Plan`], in its order.
-pub(crate) enum Samples {
+/// The samples of the signals of a [`Plan`], in the order of [`Plan::wanted`].
+pub enum Samples {
     /// A table whose rows are the sample grid (CSV, Parquet): its time column and the raw
     /// columns.
     Table(Table),
@@ -16,9 +18,13 @@ pub(crate) enum Samples {
     Series(Vec<Series>),
 }
 
-/// A flight file opened by the reader of its format. A new format implements this and gets a
-/// variant in [`Format`](crate::data::Format).
-pub(crate) trait LogSource {
+/// A flight file opened by the reader of its format. A format of the crate implements this and
+/// gets a variant in [`Format`](crate::data::Format); a format outside the crate implements it
+/// and is read by [`read_flight_from`](crate::data::read_flight_from). Errors name the file
+/// ([`Error::Data`](crate::Error::Data) with [`DataErrorKind::Unreadable`](crate::error::DataErrorKind::Unreadable)
+/// for a damaged file, [`DataErrorKind::SourceNotFound`](crate::error::DataErrorKind::SourceNotFound)
+/// for a source the file does not have).
+pub trait LogSource {
     /// Opens `path`: a log is parsed whole; a table, read column by column, is only named.
     fn open(path: &Path) -> Result<Self>
     where
@@ -32,8 +38,9 @@ pub(crate) trait LogSource {
     fn samples(&self, plan: &Plan) -> Result<Samples>;
 }
 
-/// The [`Samples`] of a log whose signals are read one by one by their source (`series`).
-pub(crate) fn series_of(plan: &Plan, series: impl Fn(&str) -> Result<Series>) -> Result<Samples> {
+/// The [`Samples`] of a log whose signals are read one by one by their source: `series` is
+/// called with each [`Wanted::source_name`](crate::data::Wanted::source_name) of the plan, in order.
+pub fn series_of(plan: &Plan, series: impl Fn(&str) -> Result<Series>) -> Result<Samples> {
     plan.wanted
         .iter()
         .map(|w| series(w.source_name()))

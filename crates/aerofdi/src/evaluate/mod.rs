@@ -16,6 +16,7 @@
 
 mod campaign;
 pub mod endtoend;
+mod error;
 pub mod offline;
 pub mod online;
 pub mod projection;
@@ -27,6 +28,7 @@ use aerofdi_core::Method;
 
 pub use self::campaign::evaluate;
 use self::endtoend::{EndToEndPoint, FalseAlarms};
+pub use self::error::EvaluateErrorKind;
 use self::offline::OfflinePoint;
 use self::online::{OnlinePoint, Trace};
 pub use self::settings::{FaultySensor, Settings, faults};

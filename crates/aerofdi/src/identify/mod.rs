@@ -6,17 +6,21 @@
 //! processes and give the same model.
 
 mod calibrate;
+mod error;
 mod least_squares;
 mod models;
 mod params;
 mod residuals;
 pub mod stages;
 mod standardize;
+mod step;
 mod stepwise;
 mod transform;
 
+pub use self::error::IdentifyErrorKind;
 pub use self::params::{FitParams, ValidFitParams};
-pub use self::stages::{Fitting, FlightSummary, Role, Step};
+pub use self::stages::{Fitting, FlightSummary, Role};
+pub use self::step::Step;
 use crate::config::Config;
 use crate::data::Flight;
 use crate::error::Result;

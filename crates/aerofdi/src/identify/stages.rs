@@ -26,42 +26,12 @@ use super::calibrate::{self, FaultFree, TRAINING, VALIDATION};
 use super::models::SensorModels;
 use super::residuals::ResidualSums;
 use super::standardize::{Extent, Gram, Moments, Standardization};
+use super::step::Step;
 use super::transform;
 use crate::config::Config;
 use crate::data::Flight;
 use crate::error::{Error, IdentifyErrorKind, Result};
 use crate::model::{FalseAlarmRecord, FileRecord, ModelFile, Signal, SizeRule};
-
-/// A map step of identification, in the order they run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Step {
-    Extent,
-    Moments,
-    Gram,
-    Residuals,
-    FaultFree,
-    FalseAlarms,
-}
-
-impl Step {
-    /// The step's name, as in the JSON of its summaries (`extent`, `moments`, …).
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Step::Extent => "extent",
-            Step::Moments => "moments",
-            Step::Gram => "gram",
-            Step::Residuals => "residuals",
-            Step::FaultFree => "fault-free",
-            Step::FalseAlarms => "false-alarms",
-        }
-    }
-
-    /// Whether the step reads the validation flights (all but the z-score's two).
-    pub fn reads_validation(self) -> bool {
-        !matches!(self, Step::Extent | Step::Moments)
-    }
-}
 
 /// Which set a flight belongs to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -1,13 +1,17 @@
-//! What is wrong with a model file, an output path or a figure: the kinds of
-//! [`Error::Model`](super::Error), [`Error::Output`](super::Error) and
-//! [`Error::Figure`](super::Error).
+//! What is wrong with a model file (or a model in memory): [`ModelErrorKind`], the kind of
+//! [`Error::Model`](crate::Error::Model).
 
 use std::fmt;
-use std::path::PathBuf;
 
-use super::{ConfigErrorKind, ConfigMessage};
-use crate::model::{FORMAT, VERSION};
-use crate::output::MARKER;
+use crate::config::ConfigErrorKind;
+use crate::config::ConfigMessage;
+
+// The format and version are defined here, at the bottom of the module, because the errors
+// name them.
+/// Value of the `format` key.
+pub const FORMAT: &str = "aerofdi-model";
+/// Value of the `version` key this library writes and reads.
+pub const VERSION: u32 = 2;
 
 /// What is wrong with a model file (or a model in memory). A `key` is the model file's key
 /// (`wx`, `detection.direction_thresholds`).
@@ -207,105 +211,11 @@ impl fmt::Display for ModelErrorKind {
     }
 }
 
-/// Why an output path cannot be written as asked.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub enum OutputErrorKind {
-    /// The output is the input `input`.
-    IsInput { input: PathBuf },
-    /// Writing the output folder would replace the folder holding the input `input`.
-    HoldsInput { input: PathBuf },
-    /// The path names no file or folder (`/`, `..`).
-    NotAName,
-    /// The folder `folder` of the output file does not exist.
-    NoParentFolder { folder: PathBuf },
-    /// The output file is a folder.
-    IsAFolder,
-    /// The output folder does not exist.
-    NoFolder,
-    /// A staged file is not in the staging folder.
-    NotStaged,
-    /// The output folder exists and is not a folder.
-    NotAFolder,
-    /// The output folder exists, is not empty and has no [`MARKER`].
-    NotOurs,
-    /// The folder for the C files is a file.
-    CFolderIsAFile,
-    /// PNG figures were asked of a build without the `png` feature.
-    NoPngSupport,
-}
-
-impl fmt::Display for OutputErrorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let refused = |f: &mut fmt::Formatter<'_>, how: &str, input: &PathBuf| {
-            write!(
-                f,
-                "{how} the input {}: refusing to overwrite it; choose another output",
-                input.display()
-            )
-        };
-        match self {
-            OutputErrorKind::IsInput { input } => refused(f, "is", input),
-            OutputErrorKind::HoldsInput { input } => {
-                refused(f, "would replace the folder holding", input)
-            }
-            OutputErrorKind::NotAName => f.write_str("is not a file or folder name"),
-            OutputErrorKind::NoParentFolder { folder } => {
-                write!(f, "the folder {} does not exist", folder.display())
-            }
-            OutputErrorKind::IsAFolder => f.write_str("is a folder, not a file"),
-            OutputErrorKind::NoFolder => f.write_str("the folder does not exist"),
-            OutputErrorKind::NotStaged => f.write_str("is not in the staging folder"),
-            OutputErrorKind::NotAFolder => f.write_str("exists and is not a folder"),
-            OutputErrorKind::NotOurs => write!(
-                f,
-                "exists and was not written by aerofdi (it has no {MARKER} file): the output \
-                 folder is replaced whole, so remove it or choose a new one"
-            ),
-            OutputErrorKind::CFolderIsAFile => {
-                f.write_str("is a file: `--c` names the folder for the C files")
-            }
-            OutputErrorKind::NoPngSupport => {
-                f.write_str("this build of aerofdi has no PNG support (cargo feature `png`)")
-            }
-        }
-    }
-}
-
-/// Why a figure could not be drawn.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub enum FigureErrorKind {
-    /// The plotting library failed; `message` is its account (plotters' errors are generic
-    /// over the drawing backend, so their text is kept).
-    Drawing { message: String },
-    /// The SVG cannot be read for PNG; `message` is the SVG reader's.
-    SvgUnreadable { message: String },
-    /// No image of `width` × `height` pixels can be made.
-    NoPixmap { width: u32, height: u32 },
-    /// The PNG encoder failed; `message` is its account.
-    PngEncoding { message: String },
-}
-
-impl fmt::Display for FigureErrorKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self {
-            FigureErrorKind::Drawing { message } => f.write_str(message),
-            FigureErrorKind::SvgUnreadable { message } => {
-                write!(f, "the SVG cannot be read for PNG: {message}")
-            }
-            FigureErrorKind::NoPixmap { width, height } => {
-                write!(f, "no {width} × {height} pixel image can be made")
-            }
-            FigureErrorKind::PngEncoding { message } => write!(f, "PNG encoding failed: {message}"),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::error::{Allowed, Error};
+    use crate::config::Allowed;
+    use crate::error::Error;
 
     /// The model file messages as the `format!` calls before the kinds wrote them.
     #[test]
@@ -482,91 +392,6 @@ mod tests {
                 Error::model("m.json", kind).to_string(),
                 format!("m.json: {text}")
             );
-        }
-    }
-
-    /// The output and figure messages as the `format!` calls before the kinds wrote them.
-    #[test]
-    fn output_and_figure_messages_are_those_of_the_format_strings() {
-        use OutputErrorKind as K;
-        let cases: Vec<(K, &str)> = vec![
-            (
-                K::IsInput {
-                    input: "in.csv".into(),
-                },
-                "is the input in.csv: refusing to overwrite it; choose another output",
-            ),
-            (
-                K::HoldsInput {
-                    input: "d/in.csv".into(),
-                },
-                "would replace the folder holding the input d/in.csv: refusing to overwrite it; \
-                 choose another output",
-            ),
-            (K::NotAName, "is not a file or folder name"),
-            (
-                K::NoParentFolder {
-                    folder: "new".into(),
-                },
-                "the folder new does not exist",
-            ),
-            (K::IsAFolder, "is a folder, not a file"),
-            (K::NoFolder, "the folder does not exist"),
-            (K::NotStaged, "is not in the staging folder"),
-            (K::NotAFolder, "exists and is not a folder"),
-            (
-                K::NotOurs,
-                "exists and was not written by aerofdi (it has no .aerofdi-output file): the \
-                 output folder is replaced whole, so remove it or choose a new one",
-            ),
-            (
-                K::CFolderIsAFile,
-                "is a file: `--c` names the folder for the C files",
-            ),
-            (
-                K::NoPngSupport,
-                "this build of aerofdi has no PNG support (cargo feature `png`)",
-            ),
-        ];
-        for (kind, text) in cases {
-            assert_eq!(
-                Error::output("out", kind).to_string(),
-                format!("out: {text}")
-            );
-        }
-        let figure = |kind| Error::Figure {
-            path: "fig.svg".into(),
-            kind,
-        };
-        let cases = [
-            (
-                FigureErrorKind::Drawing {
-                    message: "backend".into(),
-                },
-                "backend",
-            ),
-            (
-                FigureErrorKind::SvgUnreadable {
-                    message: "x".into(),
-                },
-                "the SVG cannot be read for PNG: x",
-            ),
-            (
-                FigureErrorKind::NoPixmap {
-                    width: 0,
-                    height: 4,
-                },
-                "no 0 × 4 pixel image can be made",
-            ),
-            (
-                FigureErrorKind::PngEncoding {
-                    message: "x".into(),
-                },
-                "PNG encoding failed: x",
-            ),
-        ];
-        for (kind, text) in cases {
-            assert_eq!(figure(kind).to_string(), format!("figure fig.svg: {text}"));
         }
     }
 }

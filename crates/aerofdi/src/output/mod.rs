@@ -19,10 +19,10 @@ use std::path::{Component, Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::{Mutex, MutexGuard};
 
-use crate::error::{Error, OutputErrorKind, Result};
+mod error;
 
-/// The file that marks a directory as written by aerofdi, so that it may be replaced whole.
-pub const MARKER: &str = ".aerofdi-output";
+pub use self::error::{MARKER, OutputErrorKind};
+use crate::error::{Error, Result};
 
 /// Temporary paths that exist (or are about to) and are not committed yet.
 static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());

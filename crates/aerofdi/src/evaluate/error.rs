@@ -83,7 +83,7 @@ pub enum EvaluateErrorKind {
 
 impl EvaluateErrorKind {
     /// The paths the kind names, for [`Error::relocated`](super::Error::relocated).
-    pub(super) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
+    pub(crate) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
         match self {
             EvaluateErrorKind::FlightShape { path, .. } => vec![path],
             EvaluateErrorKind::OtherCampaign { flights, first } => {

@@ -3,9 +3,8 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use super::ModelErrorKind;
-use crate::identify::Step;
-use crate::model::FileRecord;
+use super::step::Step;
+use crate::model::{FileRecord, ModelErrorKind};
 
 /// Why the flights do not allow identification, or why a staged fit cannot go on. Paths are
 /// the flights' as the summaries record them.
@@ -101,7 +100,7 @@ pub enum IdentifyErrorKind {
 
 impl IdentifyErrorKind {
     /// The paths the kind names, for [`Error::relocated`](super::Error::relocated).
-    pub(super) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
+    pub(crate) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
         match self {
             IdentifyErrorKind::FlightShape { path, .. }
             | IdentifyErrorKind::SummaryOfStep { path, .. }

@@ -1,18 +1,14 @@
-//! The model file: a self-describing JSON document with everything needed to apply a fitted model
-//! without its configuration (format `aerofdi-model`, version [`VERSION`]).
+//! The model file's content: what a fit found, as the JSON document stores it, and the checks of
+//! its shapes and values (the core's own check is [`ModelFile::from_json`]'s, in `read.rs`).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use super::{FileRecord, ModelErrorKind};
 use crate::config::{BayesConfig, Config, SampleRule, StepwiseConfig};
 use crate::data::Flight;
-use crate::error::{Error, EvaluateErrorKind, ModelErrorKind, Result};
-
-/// Value of the `format` key.
-pub const FORMAT: &str = "aerofdi-model";
-/// Value of the `version` key this library writes and reads.
-pub const VERSION: u32 = 2;
+use crate::error::{Error, EvaluateErrorKind, Result};
 
 /// A fitted model, as stored in the model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -147,15 +143,6 @@ pub struct MeanDistances {
     pub mean_distance_maha_tr: Vec<f64>,
 }
 
-/// A flight file used by the fit.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FileRecord {
-    pub path: PathBuf,
-    pub rows: usize,
-    pub used_rows: usize,
-}
-
 impl ModelFile {
     /// Number of sensors n_x.
     pub fn n_x(&self) -> usize {
@@ -181,73 +168,6 @@ impl ModelFile {
             }));
         }
         Ok(())
-    }
-
-    /// The model as pretty JSON (deterministic: same model, same bytes).
-    pub fn to_json(&self) -> Result<String> {
-        serde_json::to_string_pretty(self)
-            .map(|mut s| {
-                s.push('\n');
-                s
-            })
-            .map_err(|e| {
-                Error::model(
-                    "<memory>",
-                    ModelErrorKind::NotSerialised {
-                        message: e.to_string(),
-                    },
-                )
-            })
-    }
-
-    /// Writes the model file.
-    pub fn write(&self, path: &Path) -> Result<()> {
-        let json = self.to_json()?;
-        std::fs::write(path, json).map_err(|e| Error::io(path, e))
-    }
-
-    /// Reads and checks a model file.
-    pub fn read(path: &Path) -> Result<ModelFile> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        ModelFile::from_json(&text, path)
-    }
-
-    /// Parses and checks model JSON; `path` is used in error messages.
-    pub fn from_json(text: &str, path: &Path) -> Result<ModelFile> {
-        let err = |kind: ModelErrorKind| Error::model(path, kind);
-        let value: serde_json::Value = serde_json::from_str(text).map_err(|e| {
-            err(ModelErrorKind::NotJson {
-                message: e.to_string(),
-            })
-        })?;
-        match value.get("format").and_then(|f| f.as_str()) {
-            Some(FORMAT) => {}
-            Some(other) => {
-                return Err(err(ModelErrorKind::OtherFormat {
-                    format: other.to_string(),
-                }));
-            }
-            None => {
-                return Err(err(ModelErrorKind::NoFormat));
-            }
-        }
-        match value.get("version").and_then(|v| v.as_u64()) {
-            Some(v) if v == u64::from(VERSION) => {}
-            Some(v) => {
-                return Err(err(ModelErrorKind::UnsupportedVersion { version: v }));
-            }
-            None => return Err(err(ModelErrorKind::NoVersion)),
-        }
-        let model: ModelFile = serde_json::from_str(text).map_err(|e| {
-            err(ModelErrorKind::Schema {
-                message: e.to_string(),
-            })
-        })?;
-        model.check().map_err(err)?;
-        crate::bridge::ModelBuffers::new(&model)
-            .check_with_core()
-            .map_err(|source| err(ModelErrorKind::NotUsableByCore { source }))?;
-        Ok(model)
     }
 
     /// Checks shapes and values that the JSON types alone cannot.

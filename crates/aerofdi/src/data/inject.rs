@@ -11,6 +11,7 @@ use rand::SeedableRng;
 use rand_distr::{Distribution, Normal};
 use rand_pcg::Pcg64;
 
+pub use crate::data::FaultSpecError;
 use crate::data::Header;
 use crate::error::{DataErrorKind, Error, Result, Row};
 
@@ -86,31 +87,6 @@ impl FaultSpec {
             _ => Ok(()),
         }
     }
-}
-
-/// Why a [`FaultSpec`] cannot be injected.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[non_exhaustive]
-pub enum FaultSpecError {
-    #[error("onset time {at} is not finite")]
-    OnsetNotFinite { at: f64 },
-    #[error("the fault must end after it starts ({until} <= {at})")]
-    EndsBeforeStart { at: f64, until: f64 },
-    #[error("amplitude {amplitude} is not finite")]
-    AmplitudeNotFinite { amplitude: f64 },
-    #[error("ramp duration {ramp_s} s must be positive")]
-    RampNotPositive { ramp_s: f64 },
-    #[error("noise standard deviation {std} must be positive")]
-    NoiseNotPositive { std: f64 },
-    #[error(
-        "intermittent fault needs a finite amplitude, a positive period and 0 < duty < 1 \
-         (got {amplitude}, {period_s} s, {duty})"
-    )]
-    Intermittent {
-        amplitude: f64,
-        period_s: f64,
-        duty: f64,
-    },
 }
 
 /// What an injection changed.
