@@ -234,6 +234,19 @@ fn paths_of(
     out
 }
 
+/// How often `word` occurs in `code` as a whole identifier.
+fn words(code: &str, word: &str) -> usize {
+    let ident = |c: char| c.is_ascii_alphanumeric() || c == '_';
+    code.match_indices(word)
+        .filter(|(k, _)| {
+            let before = code[..*k].chars().next_back();
+            let after = code[k + word.len()..].chars().next();
+            !before.is_some_and(ident) && !after.is_some_and(ident)
+        })
+        .count()
+}
+
+#[derive(Clone)]
 struct Crate {
     files: BTreeMap<ModPath, PathBuf>,
     /// For each module, the names it re-exports and their absolute paths.
@@ -258,6 +271,10 @@ impl Crate {
                 if is_re {
                     if let Some(last) = p.last() {
                         re.insert(last.clone(), p.clone());
+                        // A name the file re-exports and also uses is an import of it.
+                        if words(&code, last) > 1 {
+                            im.push(p.clone());
+                        }
                     }
                 } else {
                     im.push(p);
@@ -491,4 +508,83 @@ fn no_crate_depends_on_one_above_its_floor() {
         "dependencies against the floors:\n{}",
         faults.join("\n")
     );
+}
+
+/// The circles of the file graph: imports between files, re-exports followed (a `mod.rs`
+/// that only re-exports a child is no dependency), each circle once, by its smallest file.
+fn circles(krate: &Crate) -> BTreeSet<Vec<String>> {
+    let mut edges: BTreeMap<ModPath, BTreeSet<ModPath>> = BTreeMap::new();
+    for (module, imports) in &krate.imports {
+        let to = edges.entry(module.clone()).or_default();
+        for p in imports {
+            let target = krate.defining_module(p, 0);
+            if target != *module && !target.is_empty() {
+                to.insert(target);
+            }
+        }
+    }
+    // A path back from each edge's target to its source closes a circle.
+    let mut found = BTreeSet::new();
+    for (from, tos) in &edges {
+        for to in tos {
+            let mut stack = vec![(to.clone(), vec![to.clone()])];
+            let mut seen = BTreeSet::new();
+            while let Some((at, trail)) = stack.pop() {
+                if at == *from {
+                    let mut circle: Vec<String> = std::iter::once(from)
+                        .chain(trail.iter())
+                        .map(show)
+                        .collect();
+                    circle.pop();
+                    let k = (0..circle.len())
+                        .min_by_key(|&k| circle[k].clone())
+                        .unwrap_or(0);
+                    circle.rotate_left(k);
+                    found.insert(circle);
+                    break;
+                }
+                if !seen.insert(at.clone()) {
+                    continue;
+                }
+                for next in edges.get(&at).into_iter().flatten() {
+                    let mut t = trail.clone();
+                    t.push(next.clone());
+                    stack.push((next.clone(), t));
+                }
+            }
+        }
+    }
+    found
+}
+
+#[test]
+fn no_circle_between_files() {
+    let krate = Crate::read();
+    let list: Vec<String> = circles(&krate)
+        .into_iter()
+        .map(|c| c.join(" -> "))
+        .collect();
+    assert!(
+        list.is_empty(),
+        "circles between files:\n{}",
+        list.join("\n")
+    );
+}
+
+/// The circle check finds a circle made by one import back down (a kind importing a reader).
+#[test]
+fn the_check_finds_a_circle() {
+    let krate = Crate::read();
+    let mut bent = krate.clone();
+    let path = |s: &str| -> ModPath { s.split("::").map(str::to_string).collect() };
+    bent.imports
+        .get_mut(&path("data::error"))
+        .expect("data/error.rs")
+        .push(path("data::csv::CsvFile"));
+    let found = circles(&bent);
+    assert!(
+        found.iter().any(|c| c.contains(&"data::error".to_string()) && c.contains(&"data::csv".to_string())),
+        "{found:?}"
+    );
+    assert!(circles(&krate).is_empty());
 }

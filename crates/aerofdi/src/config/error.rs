@@ -181,3 +181,20 @@ pub enum RuleError {
     #[error("sample rule is empty")]
     Empty,
 }
+
+/// A value of a configuration that is not valid: the key and what is wrong, as
+/// [`Error::Config`](crate::Error::Config) has them (for errors that hold a configuration's fault, e.g. a model's).
+#[derive(Debug)]
+pub(crate) struct ConfigFault {
+    pub key: String,
+    pub kind: ConfigErrorKind,
+}
+
+impl ConfigFault {
+    pub(crate) fn new(key: impl Into<String>, kind: ConfigErrorKind) -> Self {
+        ConfigFault {
+            key: key.into(),
+            kind,
+        }
+    }
+}

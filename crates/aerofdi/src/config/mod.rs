@@ -15,8 +15,6 @@ mod rule;
 mod signal;
 mod validate;
 
-pub(crate) use validate::ConfigFault;
-
 pub(crate) use error::ConfigMessage;
 pub use error::{Allowed, ConfigErrorKind};
 
@@ -61,11 +59,11 @@ pub struct DataConfig {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub use_when: Option<SampleRule>,
     /// A run of rule-true samples lasting less than this (seconds) is not used; 0 keeps every run.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "signal::is_zero")]
     pub min_duration_s: f64,
     /// A run of rule-false samples lasting less than this (seconds) between two rule-true samples
     /// is taken as part of the phase; 0 bridges nothing. Applied before `min_duration_s`.
-    #[serde(default, skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "signal::is_zero")]
     pub bridge_gaps_s: f64,
     /// A gap between two consecutive used samples longer than this (seconds) splits the flight
     /// into segments ([`crate::data::Flight::used_segments`]); must exceed `sample_time`.
@@ -84,9 +82,6 @@ fn default_segment_gap() -> f64 {
 }
 fn is_default_segment_gap(x: &f64) -> bool {
     *x == DEFAULT_SEGMENT_GAP_S
-}
-fn is_zero(x: &f64) -> bool {
-    *x == 0.0
 }
 
 /// `[stepwise]`: regressor selection (§7), with MATLAB `stepwisefit` defaults.

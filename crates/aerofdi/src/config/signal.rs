@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::ConfigFault;
+use super::error::ConfigFault;
 use crate::error::{Allowed, ConfigErrorKind};
 
 /// How a signal's own samples are brought onto the common grid of a log (ULog, DataFlash).
@@ -94,6 +94,11 @@ fn one() -> f64 {
 fn default_max_gap() -> f64 {
     DEFAULT_MAX_GAP_S
 }
+/// Whether an offset (or another default-zero number) is 0, to leave it out of the TOML.
+pub(super) fn is_zero(x: &f64) -> bool {
+    *x == 0.0
+}
+
 fn is_one(x: &f64) -> bool {
     *x == 1.0
 }
@@ -124,7 +129,7 @@ macro_rules! signal_table {
             pub source: Option<String>,
             #[serde(default = "one", skip_serializing_if = "is_one")]
             pub scale: f64,
-            #[serde(default, skip_serializing_if = "super::is_zero")]
+            #[serde(default, skip_serializing_if = "is_zero")]
             pub offset: f64,
             #[serde(default, skip_serializing_if = "is_default")]
             pub resample: Resample,

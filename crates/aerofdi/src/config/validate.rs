@@ -2,6 +2,7 @@
 //! the settings' consistency, each failing with the key at fault.
 
 use super::Config;
+use super::error::ConfigFault;
 use crate::error::{Allowed, ConfigErrorKind, Error, Result};
 
 impl Config {
@@ -156,22 +157,5 @@ impl Config {
             ));
         }
         Ok(())
-    }
-}
-
-/// A value of a configuration that is not valid: the key and what is wrong, as
-/// [`Error::Config`] has them (for errors that hold a configuration's fault, e.g. a model's).
-#[derive(Debug)]
-pub(crate) struct ConfigFault {
-    pub key: String,
-    pub kind: ConfigErrorKind,
-}
-
-impl ConfigFault {
-    pub(super) fn new(key: impl Into<String>, kind: ConfigErrorKind) -> Self {
-        ConfigFault {
-            key: key.into(),
-            kind,
-        }
     }
 }

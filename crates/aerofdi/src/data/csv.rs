@@ -1,22 +1,12 @@
 //! CSV flight logs: a header row, any column order, extra columns ignored.
 
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use crate::config::Config;
 use crate::data::source::{LogSource, Samples};
-use crate::data::{Flight, Plan, Table, unreadable};
+use crate::data::{Plan, Table, unreadable};
 
 use crate::error::{DataErrorKind, Error, Result, Row};
-
-/// Reads a CSV flight log with the columns `config` names.
-///
-/// Empty cells are missing values. Errors name the file, the line (the header is line 1) and the
-/// column: a missing column, a non-numeric cell, a non-finite value in a used row (all counted,
-/// the first few listed), a time that does not increase, a time step other than `sample_time`,
-/// and a flight in which the sample rule selects no row.
-pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
-    super::read_flight_as(path, config, super::Format::Csv)
-}
 
 /// A CSV file, read when its description or samples are asked for.
 pub(crate) struct CsvFile {
@@ -31,7 +21,7 @@ impl LogSource for CsvFile {
     }
 
     fn describe(&self) -> Result<String> {
-        crate::data::inspect::csv(&self.path)
+        description(&self.path)
     }
 
     fn samples(&self, plan: &Plan) -> Result<Samples> {
@@ -185,9 +175,48 @@ pub(crate) fn csv_error(path: &Path, e: ::csv::Error) -> Error {
     }
 }
 
+/// The description of a CSV file: its columns, rows and first values.
+fn description(path: &Path) -> Result<String> {
+    let fail = |e: ::csv::Error| unreadable(path, e);
+    let mut reader = ::csv::Reader::from_path(path).map_err(fail)?;
+    let header: Vec<String> = reader
+        .headers()
+        .map_err(fail)?
+        .iter()
+        .map(|h| h.trim().to_string())
+        .collect();
+    let mut rows = 0usize;
+    let mut first: Option<Vec<String>> = None;
+    for record in reader.records() {
+        let record = record.map_err(fail)?;
+        if first.is_none() {
+            first = Some(record.iter().map(|c| c.trim().to_string()).collect());
+        }
+        rows += 1;
+    }
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{}: CSV, {} columns, {rows} rows",
+        path.display(),
+        header.len()
+    );
+    let first = first.unwrap_or_default();
+    for (k, h) in header.iter().enumerate() {
+        let _ = writeln!(
+            o,
+            "  {h:<40} first {}",
+            first.get(k).map_or("-", String::as_str)
+        );
+    }
+    Ok(o)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::Config;
+    use crate::data::{Flight, read_csv};
     use std::io::Write;
 
     const CONFIG: &str = r#"

@@ -20,6 +20,7 @@
 //! types, labels that do not match) is an error naming it.
 
 use std::collections::BTreeMap;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use crate::data::resample::sort_samples;
@@ -376,10 +377,53 @@ impl LogSource for DataFlash {
     }
 
     fn describe(&self) -> Result<String> {
-        Ok(crate::data::inspect::dataflash(self))
+        Ok(description(self))
     }
 
     fn samples(&self, plan: &Plan) -> Result<Samples> {
         series_of(plan, |source| self.series(source))
     }
+}
+
+/// The description of a DataFlash log.
+fn description(log: &DataFlash) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{}: ArduPilot DataFlash log, {} message types, {} bytes skipped{}",
+        log.path.display(),
+        log.messages.len(),
+        log.skipped_bytes,
+        if log.truncated {
+            ", last message cut off"
+        } else {
+            ""
+        }
+    );
+    let _ = writeln!(o, "(source = \"MSG.Field\", or \"MSG[instance].Field\")");
+    for m in &log.messages {
+        let time = m.field("TimeUS").map(|k| m.values(k));
+        let rate = match time.as_deref() {
+            Some([a, .., b]) if b > a => {
+                format!(", {:.1} Hz", (m.len() - 1) as f64 / ((b - a) * 1e-6))
+            }
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            o,
+            "\n{} (type {}): {} messages{rate}",
+            m.name,
+            m.type_id,
+            m.len()
+        );
+        for (k, (label, letter)) in m.labels.iter().zip(m.format.chars()).enumerate() {
+            let first = if m.is_empty() {
+                "-".into()
+            } else {
+                m.text(k, 0)
+            };
+            let _ = writeln!(o, "  {label:<20} {letter}  first {first}");
+        }
+    }
+    o
 }

@@ -40,7 +40,6 @@ pub mod write;
 use std::path::{Path, PathBuf};
 
 pub use self::csv::Header;
-pub use self::csv::read_csv;
 pub(crate) use self::error::DataMessage;
 pub use self::error::{DataErrorKind, FaultSpecError, MissingCell};
 pub use self::flight::Flight;
@@ -50,6 +49,7 @@ pub use self::grid::{Series, Signals};
 use self::grid::{log_signals, table_signals};
 pub use self::plan::{Plan, Wanted};
 use self::select::flight_of;
+pub(crate) use self::source::unreadable;
 pub use self::source::{LogSource, Samples, series_of};
 
 use crate::config::Config;
@@ -58,6 +58,16 @@ use crate::error::{Error, Result};
 /// Reads one flight log, choosing the reader by the file's extension (see [`Format::of`]).
 pub fn read_flight(path: &Path, config: &Config) -> Result<Flight> {
     read_flight_as(path, config, Format::of(path)?)
+}
+
+/// Reads a CSV flight log with the columns `config` names.
+///
+/// Empty cells are missing values. Errors name the file, the line (the header is line 1) and the
+/// column: a missing column, a non-numeric cell, a non-finite value in a used row (all counted,
+/// the first few listed), a time that does not increase, a time step other than `sample_time`,
+/// and a flight in which the sample rule selects no row.
+pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
+    read_flight_as(path, config, Format::Csv)
 }
 
 /// Reads one flight log of the given format, whatever its extension.
@@ -116,16 +126,6 @@ pub fn refuse_repeated_flights(paths: &[&Path]) -> Result<()> {
         seen.push((canonical, path));
     }
     Ok(())
-}
-
-/// The file `path` cannot be read, for the reason `e` gives.
-pub(crate) fn unreadable(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::data(
-        path,
-        DataErrorKind::Unreadable {
-            detail: e.to_string(),
-        },
-    )
 }
 
 /// Reads several flight logs, failing on the first bad one.

@@ -5,6 +5,7 @@
 //! nulls are missing values. Written files hold one DOUBLE column per signal (null where missing),
 //! Snappy-compressed; other codecs on reading give the parquet crate's error, naming the file.
 
+use std::fmt::Write as _;
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -301,10 +302,58 @@ impl LogSource for ParquetFile {
     }
 
     fn describe(&self) -> Result<String> {
-        crate::data::inspect::parquet(&self.path)
+        description(&self.path)
     }
 
     fn samples(&self, plan: &Plan) -> Result<Samples> {
         read_table(&self.path, plan).map(Samples::Table)
     }
+}
+
+/// The description of a Parquet file: its columns with their types, rows, row groups and first
+/// values.
+fn description(path: &Path) -> Result<String> {
+    guarded(path, || parquet_unguarded(path))
+}
+
+fn parquet_unguarded(path: &Path) -> Result<String> {
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let fail = |e: parquet::errors::ParquetError| unreadable(path, format!("Parquet: {e}"));
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let pages = file.try_clone().map_err(|e| Error::io(path, e))?;
+    let reader = SerializedFileReader::new(file).map_err(fail)?;
+    check_footer(path, reader.metadata())?;
+    let columns: Vec<usize> = (0..reader
+        .metadata()
+        .file_metadata()
+        .schema_descr()
+        .num_columns())
+        .collect();
+    crate::data::parquet_pages::check_pages(path, &pages, reader.metadata(), &columns)?;
+    let meta = reader.metadata().file_metadata();
+    let schema = meta.schema_descr();
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "{}: Parquet, {} columns, {} rows, {} row groups",
+        path.display(),
+        schema.num_columns(),
+        meta.num_rows(),
+        reader.num_row_groups()
+    );
+    let mut rows = reader.get_row_iter(None).map_err(fail)?;
+    let first = rows.next().transpose().map_err(fail)?;
+    for (k, c) in schema.columns().iter().enumerate() {
+        let value = first
+            .as_ref()
+            .and_then(|r| r.get_column_iter().nth(k))
+            .map_or("-".to_string(), |(_, f)| f.to_string());
+        let _ = writeln!(
+            o,
+            "  {:<40} {:<8} first {value}",
+            c.path().string(),
+            c.physical_type().to_string()
+        );
+    }
+    Ok(o)
 }

@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use crate::data::{Plan, Series, Table};
-use crate::error::Result;
+use crate::error::{DataErrorKind, Error, Result};
 
 /// The samples of the signals of a [`Plan`], in the order of [`Plan::wanted`].
 pub enum Samples {
@@ -46,4 +46,14 @@ pub fn series_of(plan: &Plan, series: impl Fn(&str) -> Result<Series>) -> Result
         .map(|w| series(w.source_name()))
         .collect::<Result<Vec<_>>>()
         .map(Samples::Series)
+}
+
+/// The file `path` cannot be read, for the reason `e` gives.
+pub(crate) fn unreadable(path: &Path, e: impl std::fmt::Display) -> Error {
+    Error::data(
+        path,
+        DataErrorKind::Unreadable {
+            detail: e.to_string(),
+        },
+    )
 }

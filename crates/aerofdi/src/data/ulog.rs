@@ -9,6 +9,7 @@
 //! everything after it would be silently lost.
 
 use std::collections::HashMap;
+use std::fmt::Write as _;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
@@ -566,10 +567,113 @@ impl LogSource for ULog {
     }
 
     fn describe(&self) -> Result<String> {
-        Ok(crate::data::inspect::ulog(self))
+        Ok(description(self))
     }
 
     fn samples(&self, plan: &Plan) -> Result<Samples> {
         series_of(plan, |source| self.series(source))
     }
+}
+
+/// How many parameters are listed.
+const PARAMS_LISTED: usize = 20;
+
+fn num(v: Option<f64>) -> String {
+    v.map_or("-".into(), |v| format!("{v}"))
+}
+
+/// The description of a ULog file.
+fn description(log: &ULog) -> String {
+    let mut o = String::new();
+    let (first, last) = log
+        .topics
+        .iter()
+        .filter_map(|t| Some((*t.timestamps.first()?, *t.timestamps.last()?)))
+        .fold((u64::MAX, 0), |(a, b), (s, e)| (a.min(s), b.max(e)));
+    let duration = if first <= last {
+        (last - first) as f64 * 1e-6
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        o,
+        "{}: PX4 ULog version {}",
+        log.path.display(),
+        log.version
+    );
+    let _ = writeln!(
+        o,
+        "logging start {:.6} s, data from {:.6} s to {:.6} s ({duration:.1} s), {}",
+        log.start_us as f64 * 1e-6,
+        first as f64 * 1e-6,
+        last as f64 * 1e-6,
+        describe(&log.completeness)
+    );
+    let total: u32 = log.dropouts.iter().map(|d| d.1 as u32).sum();
+    let _ = writeln!(
+        o,
+        "dropouts: {} ({} ms in total)",
+        log.dropouts.len(),
+        total
+    );
+    for (t, ms) in &log.dropouts {
+        let _ = writeln!(o, "  after {:.6} s: {ms} ms", *t as f64 * 1e-6);
+    }
+    let _ = writeln!(o, "\ninfo:");
+    for (k, v) in &log.info {
+        let _ = writeln!(o, "  {k}: {v}");
+    }
+    for (k, n) in &log.multi_info {
+        let _ = writeln!(o, "  {k}: (multi-part info, {n} parts)");
+    }
+    let _ = writeln!(
+        o,
+        "\nparameters: {} initial, {} changed while logging, {} default values; logged messages: \
+         {} plain, {} tagged",
+        log.params.len(),
+        log.param_changes,
+        log.default_params,
+        log.logged,
+        log.tagged
+    );
+    for (name, value) in log.params.iter().take(PARAMS_LISTED) {
+        let _ = writeln!(o, "  {name} = {value}");
+    }
+    if log.params.len() > PARAMS_LISTED {
+        let _ = writeln!(o, "  … ({} more)", log.params.len() - PARAMS_LISTED);
+    }
+    let _ = writeln!(
+        o,
+        "\n{} topics (source = \"topic.field\", or \"topic:multi_id.field\" for multi-id > 0):",
+        log.topics.len()
+    );
+    for t in &log.topics {
+        let span = match (t.timestamps.first(), t.timestamps.last()) {
+            (Some(&a), Some(&b)) if b > a => (b - a) as f64 * 1e-6,
+            _ => 0.0,
+        };
+        let rate = if span > 0.0 {
+            format!("{:.1} Hz", (t.len() - 1) as f64 / span)
+        } else {
+            "-".into()
+        };
+        let _ = writeln!(
+            o,
+            "\n{}  (multi-id {}): {} messages, {rate}, {:.1} s",
+            t.label(),
+            t.multi_id,
+            t.len(),
+            span
+        );
+        for (k, f) in t.fields.iter().enumerate() {
+            let _ = writeln!(
+                o,
+                "  {:<40} {:<9} first {}",
+                f.name,
+                f.type_name(),
+                num(t.first_value(k))
+            );
+        }
+    }
+    o
 }
