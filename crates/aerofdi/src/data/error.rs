@@ -264,3 +264,34 @@ pub enum FaultSpecError {
         duty: f64,
     },
 }
+
+/// A flight read with `n_x` sensors and `n_u` inputs where `n` and `m` are expected (a flight
+/// read with another configuration): what [`Flight::check_shape`](crate::Flight::check_shape)
+/// finds. The identification and campaign kinds carry it as their `FlightShape`, saying what
+/// has `n` and `m`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlightShape {
+    pub path: PathBuf,
+    pub n_x: usize,
+    pub n_u: usize,
+    pub n: usize,
+    pub m: usize,
+}
+
+impl FlightShape {
+    /// The message, where `what` (the configuration, the model) has `n` and `m`.
+    pub(crate) fn write(&self, f: &mut fmt::Formatter<'_>, what: &str) -> fmt::Result {
+        let FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        } = self;
+        write!(
+            f,
+            "{}: read with {n_x} sensors and {n_u} inputs, {what} has {n} and {m}",
+            path.display()
+        )
+    }
+}

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+use super::error::FlightShape;
+
 /// One flight's signals on its own time grid.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Flight {
@@ -23,6 +25,21 @@ pub struct Flight {
 }
 
 impl Flight {
+    /// The one check that the flight has `n` sensors and `m` inputs (those of a model or a
+    /// configuration; a flight read with another configuration may not).
+    pub fn check_shape(&self, n: usize, m: usize) -> std::result::Result<(), FlightShape> {
+        if self.n_x != n || self.n_u != m {
+            return Err(FlightShape {
+                path: self.path.clone(),
+                n_x: self.n_x,
+                n_u: self.n_u,
+                n,
+                m,
+            });
+        }
+        Ok(())
+    }
+
     /// Number of rows.
     pub fn rows(&self) -> usize {
         self.time.len()

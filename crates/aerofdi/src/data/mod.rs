@@ -41,7 +41,7 @@ use std::path::{Path, PathBuf};
 
 pub use self::csv::Header;
 pub(crate) use self::error::DataMessage;
-pub use self::error::{DataErrorKind, FaultSpecError, MissingCell};
+pub use self::error::{DataErrorKind, FaultSpecError, FlightShape, MissingCell};
 pub use self::flight::Flight;
 pub use self::format::Format;
 pub use self::grid::Table;

@@ -5,6 +5,8 @@ use std::fmt;
 use std::ops::Range;
 use std::path::PathBuf;
 
+use crate::data::FlightShape;
+
 /// Why a fault-injection campaign (or a cross-validation, a merge of evaluations, a monitored
 /// stream) cannot be run as asked.
 #[derive(Debug, Clone, PartialEq)]
@@ -109,6 +111,25 @@ impl fmt::Display for PathList<'_> {
     }
 }
 
+impl From<FlightShape> for EvaluateErrorKind {
+    fn from(shape: FlightShape) -> Self {
+        let FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        } = shape;
+        EvaluateErrorKind::FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        }
+    }
+}
+
 impl fmt::Display for EvaluateErrorKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -147,11 +168,14 @@ impl fmt::Display for EvaluateErrorKind {
                 n_u,
                 n,
                 m,
-            } => write!(
-                f,
-                "{}: read with {n_x} sensors and {n_u} inputs, the model has {n} and {m}",
-                path.display()
-            ),
+            } => FlightShape {
+                path: path.clone(),
+                n_x: *n_x,
+                n_u: *n_u,
+                n: *n,
+                m: *m,
+            }
+            .write(f, "the model"),
             EvaluateErrorKind::Window { seconds } => write!(
                 f,
                 "the observation window must be a positive number of seconds, got {seconds}"

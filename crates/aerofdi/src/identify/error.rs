@@ -3,6 +3,8 @@
 use std::fmt;
 use std::path::PathBuf;
 
+use crate::data::FlightShape;
+
 use super::step::Step;
 use crate::model::{FileRecord, ModelErrorKind};
 
@@ -114,6 +116,25 @@ impl IdentifyErrorKind {
     }
 }
 
+impl From<FlightShape> for IdentifyErrorKind {
+    fn from(shape: FlightShape) -> Self {
+        let FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        } = shape;
+        IdentifyErrorKind::FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        }
+    }
+}
+
 impl fmt::Display for IdentifyErrorKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -165,11 +186,14 @@ impl fmt::Display for IdentifyErrorKind {
                 n_u,
                 n,
                 m,
-            } => write!(
-                f,
-                "{}: read with {n_x} sensors and {n_u} inputs, the configuration has {n} and {m}",
-                path.display()
-            ),
+            } => FlightShape {
+                path: path.clone(),
+                n_x: *n_x,
+                n_u: *n_u,
+                n: *n,
+                m: *m,
+            }
+            .write(f, "the configuration"),
             IdentifyErrorKind::NothingToMap => {
                 f.write_str("the fit is complete: no step is left to map a flight")
             }

@@ -161,17 +161,9 @@ impl Fitting {
 
     /// Fails unless `flight` was read with this configuration's sensors and inputs.
     pub fn check_flight(&self, flight: &Flight) -> Result<()> {
-        let (n, m) = (self.config.sensors.len(), self.config.inputs.len());
-        if flight.n_x != n || flight.n_u != m {
-            return Err(Error::identify(IdentifyErrorKind::FlightShape {
-                path: flight.path.clone(),
-                n_x: flight.n_x,
-                n_u: flight.n_u,
-                n,
-                m,
-            }));
-        }
-        Ok(())
+        flight
+            .check_shape(self.config.sensors.len(), self.config.inputs.len())
+            .map_err(|shape| Error::identify(shape.into()))
     }
 
     /// The current step's summary of one flight of `role`.

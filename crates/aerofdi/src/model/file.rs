@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 use super::{FileRecord, ModelErrorKind};
 use crate::config::{BayesConfig, Config, SampleRule, StepwiseConfig};
 use crate::data::Flight;
-use crate::error::{Error, EvaluateErrorKind, Result};
+use crate::error::{Error, Result};
 
 /// A fitted model, as stored in the model file.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -155,19 +155,11 @@ impl ModelFile {
     }
 
     /// Whether `flight` has this model's sensors and inputs (as a flight read with another
-    /// configuration may not): an [`EvaluateErrorKind::FlightShape`] error naming it if not.
+    /// configuration may not): an [`EvaluateErrorKind::FlightShape`](crate::error::EvaluateErrorKind::FlightShape) error naming it if not.
     pub fn check_flight(&self, flight: &Flight) -> Result<()> {
-        let (n, m) = (self.n_x(), self.n_u());
-        if flight.n_x != n || flight.n_u != m {
-            return Err(Error::evaluate(EvaluateErrorKind::FlightShape {
-                path: flight.path.clone(),
-                n_x: flight.n_x,
-                n_u: flight.n_u,
-                n,
-                m,
-            }));
-        }
-        Ok(())
+        flight
+            .check_shape(self.n_x(), self.n_u())
+            .map_err(|shape| Error::evaluate(shape.into()))
     }
 
     /// Checks shapes and values that the JSON types alone cannot.
