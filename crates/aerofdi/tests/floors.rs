@@ -465,18 +465,23 @@ fn the_check_resolves_the_crate_s_own_reexports() {
     );
 }
 
-/// The workspace's crates depend only on crates of lower floors (the core on none).
-#[test]
-fn no_crate_depends_on_one_above_its_floor() {
+/// The workspace's crates and their floors, from docs/architecture.md.
+fn crate_floors() -> BTreeMap<String, u32> {
     let mut floor_of: BTreeMap<String, u32> = BTreeMap::new();
     for (floor, names) in floors_table("## Floors of the workspace") {
         for name in names {
             floor_of.insert(name, floor);
         }
     }
+    floor_of
+}
+
+/// The dependencies against `floor_of` (normal and build dependencies: tests of a crate may
+/// compare it with another).
+fn crate_faults(floor_of: &BTreeMap<String, u32>) -> Vec<String> {
     let crates = Path::new(MANIFEST).join("..");
     let mut faults = Vec::new();
-    for (name, floor) in &floor_of {
+    for (name, floor) in floor_of {
         let manifest = crates.join(name).join("Cargo.toml");
         let text = std::fs::read_to_string(&manifest)
             .unwrap_or_else(|e| panic!("{}: {e}", manifest.display()));
@@ -487,9 +492,7 @@ fn no_crate_depends_on_one_above_its_floor() {
                 section = t.to_string();
                 continue;
             }
-            // Normal and build dependencies (dev-dependencies may reach up: tests of a crate may
-            // compare it with another).
-            if !(section.ends_with("dependencies]")) || section.contains("dev-dependencies") {
+            if !section.ends_with("dependencies]") || section.contains("dev-dependencies") {
                 continue;
             }
             let dep = t.split(['=', ' ', '.']).next().unwrap_or("");
@@ -503,10 +506,28 @@ fn no_crate_depends_on_one_above_its_floor() {
             }
         }
     }
+    faults
+}
+
+/// The workspace's crates depend only on crates of lower floors (the core on none), and the
+/// check finds a dependency up a floor when the table puts the core above the library.
+#[test]
+fn no_crate_depends_on_one_above_its_floor() {
+    let floor_of = crate_floors();
+    let faults = crate_faults(&floor_of);
     assert!(
         faults.is_empty(),
         "dependencies against the floors:\n{}",
         faults.join("\n")
+    );
+    let mut moved = floor_of.clone();
+    moved.insert("aerofdi-core".into(), 5);
+    let faults = crate_faults(&moved);
+    assert!(
+        faults
+            .iter()
+            .any(|f| f.starts_with("aerofdi (floor 1) depends on aerofdi-core")),
+        "{faults:?}"
     );
 }
 

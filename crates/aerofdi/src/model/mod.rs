@@ -8,5 +8,7 @@ mod read;
 mod record;
 
 pub use self::error::{FORMAT, ModelErrorKind, VERSION};
-pub use self::file::*;
+pub use self::file::{
+    Detection, FalseAlarmRecord, MeanDistances, ModelFile, SensorSelection, Signal, SizeRule,
+};
 pub use self::record::FileRecord;
