@@ -19,9 +19,11 @@
 pub mod columns;
 mod csv;
 pub mod dataflash;
+mod error;
 mod flight;
 mod format;
 mod grid;
+pub mod inject;
 pub mod inspect;
 #[cfg(feature = "parquet")]
 pub mod parquet;
@@ -38,22 +40,34 @@ pub mod write;
 use std::path::{Path, PathBuf};
 
 pub use self::csv::Header;
-pub use self::csv::read_csv;
+pub(crate) use self::error::DataMessage;
+pub use self::error::{DataErrorKind, FaultSpecError, FlightShape, MissingCell};
 pub use self::flight::Flight;
 pub use self::format::Format;
-pub(crate) use self::grid::Table;
+pub use self::grid::Table;
 pub use self::grid::{Series, Signals};
 use self::grid::{log_signals, table_signals};
 pub use self::plan::{Plan, Wanted};
 use self::select::flight_of;
-use self::source::Samples;
+pub(crate) use self::source::unreadable;
+pub use self::source::{LogSource, Samples, series_of};
 
 use crate::config::Config;
-use crate::error::{DataErrorKind, Error, Result};
+use crate::error::{Error, Result};
 
 /// Reads one flight log, choosing the reader by the file's extension (see [`Format::of`]).
 pub fn read_flight(path: &Path, config: &Config) -> Result<Flight> {
     read_flight_as(path, config, Format::of(path)?)
+}
+
+/// Reads a CSV flight log with the columns `config` names.
+///
+/// Empty cells are missing values. Errors name the file, the line (the header is line 1) and the
+/// column: a missing column, a non-numeric cell, a non-finite value in a used row (all counted,
+/// the first few listed), a time that does not increase, a time step other than `sample_time`,
+/// and a flight in which the sample rule selects no row.
+pub fn read_csv(path: &Path, config: &Config) -> Result<Flight> {
+    read_flight_as(path, config, Format::Csv)
 }
 
 /// Reads one flight log of the given format, whatever its extension.
@@ -71,7 +85,25 @@ pub fn read_signals(path: &Path, config: &Config) -> Result<Signals> {
 
 /// The signals of `plan` from the file `path` of `format`, on their grid.
 fn read_signals_as(path: &Path, config: &Config, plan: &Plan, format: Format) -> Result<Signals> {
-    match format.open(path)?.samples(plan)? {
+    signals_from(format.open(path)?.as_ref(), path, config, plan)
+}
+
+/// Reads one flight through a reader of one's own (a format the crate does not know): `source`
+/// is the file `path` opened by its [`LogSource`]; the rest is as [`read_flight`].
+pub fn read_flight_from(source: &dyn LogSource, path: &Path, config: &Config) -> Result<Flight> {
+    let plan = Plan::of(config);
+    let signals = signals_from(source, path, config, &plan)?;
+    flight_of(signals, config, &plan)
+}
+
+/// The signals of `plan` from `source` (the file `path`), on their grid.
+fn signals_from(
+    source: &dyn LogSource,
+    path: &Path,
+    config: &Config,
+    plan: &Plan,
+) -> Result<Signals> {
+    match source.samples(plan)? {
         Samples::Table(table) => table_signals(path, config, plan, table),
         Samples::Series(series) => log_signals(path, config, plan, series),
     }
@@ -94,16 +126,6 @@ pub fn refuse_repeated_flights(paths: &[&Path]) -> Result<()> {
         seen.push((canonical, path));
     }
     Ok(())
-}
-
-/// The file `path` cannot be read, for the reason `e` gives.
-pub(crate) fn unreadable(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::data(
-        path,
-        DataErrorKind::Unreadable {
-            detail: e.to_string(),
-        },
-    )
 }
 
 /// Reads several flight logs, failing on the first bad one.

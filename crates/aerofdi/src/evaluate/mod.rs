@@ -18,6 +18,7 @@
 
 mod campaign;
 pub(crate) mod endtoend;
+mod error;
 pub(crate) mod offline;
 pub(crate) mod online;
 mod projection;
@@ -29,6 +30,7 @@ use aerofdi_core::Method;
 
 pub use self::campaign::evaluate;
 pub use self::endtoend::{EndToEndPoint, FalseAlarms};
+pub use self::error::EvaluateErrorKind;
 pub use self::offline::{OfflinePoint, amplitudes, campaign as offline_campaign};
 pub use self::online::{OnlinePoint, Trace};
 pub use self::projection::{Decisions, Projections, Projector};

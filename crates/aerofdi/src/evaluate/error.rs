@@ -5,6 +5,8 @@ use std::fmt;
 use std::ops::Range;
 use std::path::PathBuf;
 
+use crate::data::FlightShape;
+
 /// Why a fault-injection campaign (or a cross-validation, a merge of evaluations, a monitored
 /// stream) cannot be run as asked.
 #[derive(Debug, Clone, PartialEq)]
@@ -83,7 +85,7 @@ pub enum EvaluateErrorKind {
 
 impl EvaluateErrorKind {
     /// The paths the kind names, for [`Error::relocated`](super::Error::relocated).
-    pub(super) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
+    pub(crate) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
         match self {
             EvaluateErrorKind::FlightShape { path, .. } => vec![path],
             EvaluateErrorKind::OtherCampaign { flights, first } => {
@@ -106,6 +108,25 @@ impl fmt::Display for PathList<'_> {
             write!(f, "{}", path.display())?;
         }
         Ok(())
+    }
+}
+
+impl From<FlightShape> for EvaluateErrorKind {
+    fn from(shape: FlightShape) -> Self {
+        let FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        } = shape;
+        EvaluateErrorKind::FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        }
     }
 }
 
@@ -147,11 +168,14 @@ impl fmt::Display for EvaluateErrorKind {
                 n_u,
                 n,
                 m,
-            } => write!(
-                f,
-                "{}: read with {n_x} sensors and {n_u} inputs, the model has {n} and {m}",
-                path.display()
-            ),
+            } => FlightShape {
+                path: path.clone(),
+                n_x: *n_x,
+                n_u: *n_u,
+                n: *n,
+                m: *m,
+            }
+            .write(f, "the model"),
             EvaluateErrorKind::Window { seconds } => write!(
                 f,
                 "the observation window must be a positive number of seconds, got {seconds}"

@@ -3,9 +3,10 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use super::ModelErrorKind;
-use crate::identify::Step;
-use crate::model::FileRecord;
+use crate::data::FlightShape;
+
+use super::step::Step;
+use crate::model::{FileRecord, ModelErrorKind};
 
 /// Why the flights do not allow identification, or why a staged fit cannot go on. Paths are
 /// the flights' as the summaries record them.
@@ -101,7 +102,7 @@ pub enum IdentifyErrorKind {
 
 impl IdentifyErrorKind {
     /// The paths the kind names, for [`Error::relocated`](super::Error::relocated).
-    pub(super) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
+    pub(crate) fn paths_mut(&mut self) -> Vec<&mut PathBuf> {
         match self {
             IdentifyErrorKind::FlightShape { path, .. }
             | IdentifyErrorKind::SummaryOfStep { path, .. }
@@ -111,6 +112,25 @@ impl IdentifyErrorKind {
                 flight, expected, ..
             } => vec![&mut flight.path, &mut expected.path],
             _ => Vec::new(),
+        }
+    }
+}
+
+impl From<FlightShape> for IdentifyErrorKind {
+    fn from(shape: FlightShape) -> Self {
+        let FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
+        } = shape;
+        IdentifyErrorKind::FlightShape {
+            path,
+            n_x,
+            n_u,
+            n,
+            m,
         }
     }
 }
@@ -166,11 +186,14 @@ impl fmt::Display for IdentifyErrorKind {
                 n_u,
                 n,
                 m,
-            } => write!(
-                f,
-                "{}: read with {n_x} sensors and {n_u} inputs, the configuration has {n} and {m}",
-                path.display()
-            ),
+            } => FlightShape {
+                path: path.clone(),
+                n_x: *n_x,
+                n_u: *n_u,
+                n: *n,
+                m: *m,
+            }
+            .write(f, "the configuration"),
             IdentifyErrorKind::NothingToMap => {
                 f.write_str("the fit is complete: no step is left to map a flight")
             }
