@@ -58,6 +58,10 @@ pub enum Error {
     },
     /// A string is not one of `maha-pr`, `maha-tr`, `rbe-pr`, `rbe-tr`.
     UnknownMethod,
+    /// A row's time is NaN or infinite ([`Session`](crate::Session)).
+    TimeNotFinite,
+    /// A row's time is not after the previous row's ([`Session::last_time`](crate::Session::last_time)).
+    TimeNotAfter,
 }
 
 impl fmt::Display for Error {
@@ -86,6 +90,8 @@ impl fmt::Display for Error {
             Error::UnknownMethod => {
                 f.write_str("unknown method (expected maha-pr, maha-tr, rbe-pr or rbe-tr)")
             }
+            Error::TimeNotFinite => f.write_str("the row's time is NaN or infinite"),
+            Error::TimeNotAfter => f.write_str("the row's time is not after the previous row's"),
         }
     }
 }

@@ -14,6 +14,8 @@
 //! 5. [`Detector`]: M-of-N persistence of a statistic over a threshold.
 //! 6. [`Monitor`]: all of the above per raw sample, with bias tracking, sequential directional
 //!    detection, reconstruction of declared sensors and clearing, giving a [`Diagnosis`].
+//! 7. [`Session`]: the monitor fed timed rows, with the per-row rules (time order, used rows,
+//!    segments at gaps, the trigger, the detection time), giving a [`Step`].
 //!
 //! Storage is always the caller's: `storage_len(n, m)` functions give the sizes (they are
 //! `const fn`, and [`Storage`] wraps a fixed array for a `static`). No call allocates and no call
@@ -66,6 +68,7 @@ mod method;
 mod model;
 mod monitor;
 mod residual;
+mod session;
 
 pub use belief::{BELIEF_FLOOR, BeliefBank, DEFAULT_ALPHA, DEFAULT_BELIEF_THRESHOLD, Scaling};
 pub use detect::{Detector, DetectorConfig, MAX_WINDOW};
@@ -81,3 +84,4 @@ pub use monitor::{
     MonitorConfig, Statistic,
 };
 pub use residual::{Frame, MAX_STANDARD_SCORE, Validity};
+pub use session::{Segments, Session, SessionConfig, Step};

@@ -118,6 +118,8 @@ fn errors_display() {
         Error::ZeroDirection { index: 0 },
         Error::InvalidParameter { what: "alpha" },
         Error::UnknownMethod,
+        Error::TimeNotFinite,
+        Error::TimeNotAfter,
     ] {
         let text = e.to_string();
         assert!(!text.is_empty());

@@ -1,11 +1,14 @@
 //! The monitor's online machinery: the directional statistic against a direct computation, the
 //! bias tracker (a running mean, frozen while alarmed), reconstruction and clearing of declared
-//! faults with a second fault declared after a first, state copies and `step_residual`.
+//! faults with a second fault declared after a first, state copies and `step_residual`; the
+//! session's per-row rules: segments at gaps, refused rows, non-finite rows, the trigger and the
+//! detection time.
 
 mod common;
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Diagnosis, Method, Monitor, MonitorConfig, Statistic,
+    Activation, Calibration, DetectorConfig, Diagnosis, Error, Method, Monitor, MonitorConfig,
+    Session, SessionConfig, Statistic,
 };
 use common::{Rng, TestModel, random_model};
 use nalgebra::DVector;
@@ -354,4 +357,294 @@ fn the_chosen_method_alone_decides_as_all_four() {
             assert!(others.into_iter().all(|m| db.isolation(m).is_none()));
         }
     }
+}
+
+// ---- The session's per-row rules (aerofdi_core::Session) ----
+
+/// A session of `f`'s model with `config` and `rules`.
+fn session<'s>(
+    t: &TestModel,
+    thresholds: &[f64],
+    config: MonitorConfig,
+    rules: SessionConfig,
+    buf: &'s mut [f64],
+) -> Session<'s> {
+    Session::new(&t.view(), &calibration(thresholds), config, rules, buf).unwrap()
+}
+
+/// A row of small noise, with a fault of 2.5 on sensor 3 between `from` and `to` (row indices).
+fn faulty_row(
+    t: &TestModel,
+    rng: &mut Rng,
+    k: usize,
+    from: usize,
+    to: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut zx = noise(rng, N, 0.01);
+    if (from..to).contains(&k) {
+        zx[3] += 2.5;
+    }
+    raw(t, &zx, &noise(rng, M, 0.01))
+}
+
+fn rules(segment_gap_s: f64, trigger_at: Option<f64>) -> SessionConfig {
+    SessionConfig {
+        segment_gap_s,
+        trigger_at,
+    }
+}
+
+#[test]
+fn a_session_is_the_monitor_with_a_new_segment_after_each_gap_between_used_rows() {
+    let f = Fixture::new(31, 0.5);
+    let mut c = config(Method::RbeTr, 0.3, 0.05);
+    c.clear = 5;
+    c.release = 6;
+    let gap = 0.5;
+    let mut buf_s = vec![0.0; Session::storage_len(N, M)];
+    let mut s = session(&f.t, &f.thresholds, c, rules(gap, None), &mut buf_s);
+    let mut buf_m = vec![0.0; Monitor::storage_len(N, M)];
+    let mut mon = Monitor::new(&f.t.view(), &calibration(&f.thresholds), c, &mut buf_m).unwrap();
+    let mut rng = Rng::new(9);
+    let (mut time, mut last_used, mut starts) = (0.0, None::<f64>, 0);
+    for k in 0..400 {
+        // Steps of 0.1 s, some of 0.4–1.2 s (gaps, or not), and unused rows in between.
+        time += if rng.uniform(0.0, 1.0) < 0.05 {
+            rng.uniform(0.4, 1.2)
+        } else {
+            0.1
+        };
+        if rng.uniform(0.0, 1.0) < 0.1 {
+            s.unused(time).unwrap();
+            continue;
+        }
+        let (x, u) = faulty_row(&f.t, &mut rng, k, 100, 200);
+        let expected_start = last_used.is_none_or(|l| time - l > gap);
+        if expected_start {
+            mon.new_segment();
+            starts += 1;
+        }
+        last_used = Some(time);
+        let step = s.step(time, &x, &u).unwrap();
+        assert_eq!(step.new_segment, expected_start, "k={k}");
+        assert_eq!(step.time, time);
+        assert_eq!(step.diagnosis, mon.step(&x, &u).unwrap(), "k={k}");
+        assert_eq!(s.segments().count, starts);
+        assert_eq!(s.last_time(), Some(time));
+    }
+    assert!(starts > 2, "the rows have gaps");
+}
+
+#[test]
+fn a_refused_row_changes_nothing() {
+    let f = Fixture::new(32, 0.5);
+    let c = config(Method::MahaTr, 0.3, 0.05);
+    let mut buf_a = vec![0.0; Session::storage_len(N, M)];
+    let mut a = session(&f.t, &f.thresholds, c, rules(1.0, None), &mut buf_a);
+    let mut buf_b = vec![0.0; Session::storage_len(N, M)];
+    let mut b = session(&f.t, &f.thresholds, c, rules(1.0, None), &mut buf_b);
+    let mut rng = Rng::new(10);
+    // Times in steps of 1/8 s, exact in binary.
+    let time = |k: usize| 0.125 * k as f64;
+    for k in 0..150 {
+        let (x, u) = faulty_row(&f.t, &mut rng, k, 50, 90);
+        if k > 0 {
+            let previous = time(k - 1);
+            // Equal, backwards, non-finite times and wrong lengths are refused by `a`.
+            for bad in [
+                previous,
+                previous - 0.0625,
+                f64::NAN,
+                f64::INFINITY,
+                -f64::INFINITY,
+            ] {
+                let e = a.step(bad, &x, &u).unwrap_err();
+                let expected = if bad.is_finite() {
+                    Error::TimeNotAfter
+                } else {
+                    Error::TimeNotFinite
+                };
+                assert_eq!(e, expected, "{bad}");
+                assert_eq!(a.unused(bad).unwrap_err(), expected);
+                assert_eq!(a.step_residual(bad, &x[..N]).unwrap_err(), expected);
+                assert_eq!(a.last_time(), Some(previous));
+            }
+            let t = time(k);
+            assert!(matches!(a.step(t, &x[1..], &u), Err(Error::Length { .. })));
+            assert!(matches!(a.step(t, &x, &[]), Err(Error::Length { .. })));
+            assert!(matches!(
+                a.step_residual(t, &x[1..]),
+                Err(Error::Length { .. })
+            ));
+            assert_eq!(a.last_time(), Some(previous));
+        }
+        assert_eq!(
+            a.step(time(k), &x, &u).unwrap(),
+            b.step(time(k), &x, &u).unwrap(),
+            "k={k}"
+        );
+    }
+}
+
+#[test]
+fn a_non_finite_row_is_skipped_without_changing_the_state() {
+    let f = Fixture::new(33, 0.5);
+    let mut c = config(Method::RbePr, 0.3, 0.05);
+    c.clear = 5;
+    let mut buf_a = vec![0.0; Session::storage_len(N, M)];
+    let mut a = session(&f.t, &f.thresholds, c, rules(1.0, None), &mut buf_a);
+    let mut buf_b = vec![0.0; Session::storage_len(N, M)];
+    let mut b = session(&f.t, &f.thresholds, c, rules(1.0, None), &mut buf_b);
+    let mut rng = Rng::new(11);
+    let mut skipped = 0;
+    for k in 0..200 {
+        let time = 0.1 * k as f64;
+        let (x, u) = faulty_row(&f.t, &mut rng, k, 60, 120);
+        if k % 7 == 3 {
+            // `a` gets a row with a missing value between two of `b`'s.
+            let mut bad = x.clone();
+            bad[k % N] = if k % 2 == 0 { f64::NAN } else { f64::INFINITY };
+            let step = a.step(time - 0.05, &bad, &u).unwrap();
+            assert!(step.diagnosis.skipped && !step.new_segment);
+            assert!(step.diagnosis.events == Default::default());
+            assert!(step.diagnosis.isolations.iter().all(Option::is_none));
+            skipped += 1;
+        }
+        let (da, db) = (a.step(time, &x, &u).unwrap(), b.step(time, &x, &u).unwrap());
+        // The same state: everything but the sample counter, which counts skipped samples.
+        assert_eq!(da.diagnosis.sample, db.diagnosis.sample + skipped, "k={k}");
+        let same = Diagnosis {
+            sample: db.diagnosis.sample,
+            ..da.diagnosis
+        };
+        assert_eq!(
+            (same, da.detected_at),
+            (db.diagnosis, db.detected_at),
+            "k={k}"
+        );
+    }
+    assert!(skipped > 20);
+}
+
+#[test]
+fn the_trigger_starts_the_bank_at_the_first_used_row_at_or_after_it() {
+    let f = Fixture::new(34, 1e9);
+    let mut c = config(Method::RbeTr, 1.0, 0.0);
+    c.activation = Activation::External;
+    // Rows every 1/8 s; row 40 (t = 5) is unused, so each trigger starts the bank at t = 5.125.
+    for trigger in [5.0, 5.0625, 5.125] {
+        let mut buf = vec![0.0; Session::storage_len(N, M)];
+        let mut s = session(&f.t, &f.thresholds, c, rules(1.0, Some(trigger)), &mut buf);
+        let mut rng = Rng::new(12);
+        let (mut declared, mut first_active, mut reached) = (None, None, false);
+        for k in 0..200 {
+            let time = 0.125 * k as f64;
+            assert_eq!(s.trigger_pending(), (!reached).then_some(trigger), "k={k}");
+            reached |= time >= trigger;
+            if k == 40 {
+                s.unused(time).unwrap();
+                continue;
+            }
+            let (x, u) = faulty_row(&f.t, &mut rng, k, 30, 200);
+            let step = s.step(time, &x, &u).unwrap();
+            let d = &step.diagnosis;
+            // Thresholds of 1e9: the detector never alarms, only the trigger starts the bank.
+            assert!(!d.events.detected);
+            if time < trigger {
+                assert!(!d.active && d.declared.is_none(), "t={time}");
+            } else if first_active.is_none() {
+                assert!(d.active || d.events.declared.is_some(), "t={time}");
+                first_active = Some(time);
+            }
+            match d.events.declared {
+                Some(x) if declared.is_none() => declared = Some((x.sensor, step.detected_at)),
+                Some(_) => {}
+                None => assert_eq!(step.detected_at, None),
+            }
+        }
+        assert_eq!(first_active, Some(5.125), "trigger {trigger}");
+        assert_eq!(declared, Some((3, Some(5.125))), "trigger {trigger}");
+        assert_eq!(s.trigger_pending(), None);
+    }
+    // A trigger after the last row is still pending; bad settings are refused.
+    let mut buf = vec![0.0; Session::storage_len(N, M)];
+    let mut s = session(&f.t, &f.thresholds, c, rules(1.0, Some(30.0)), &mut buf);
+    s.unused(29.0).unwrap();
+    assert_eq!(s.trigger_pending(), Some(30.0));
+    for bad in [
+        rules(0.0, None),
+        rules(f64::NAN, None),
+        rules(f64::INFINITY, None),
+        rules(1.0, Some(f64::NAN)),
+    ] {
+        let mut buf = vec![0.0; Session::storage_len(N, M)];
+        let e = Session::new(&f.t.view(), &calibration(&f.thresholds), c, bad, &mut buf);
+        assert!(matches!(e, Err(Error::InvalidParameter { .. })), "{bad:?}");
+    }
+}
+
+#[test]
+fn a_declaration_reports_the_detection_that_started_its_bank() {
+    let f = Fixture::new(35, 0.5);
+    let mut c = config(Method::RbeTr, 0.3, 0.02);
+    c.clear = 5;
+    let mut buf = vec![0.0; Session::storage_len(N, M)];
+    let mut s = session(&f.t, &f.thresholds, c, rules(1.0, None), &mut buf);
+    let mut rng = Rng::new(13);
+    let (mut detected, mut declarations) = (None, 0);
+    for k in 0..300 {
+        let time = 0.1 * k as f64;
+        let (x, u) = faulty_row(&f.t, &mut rng, k % 100, 30, 70);
+        let step = s.step(time, &x, &u).unwrap();
+        let d = &step.diagnosis;
+        if d.events.detected {
+            detected = Some(time);
+        }
+        match d.events.declared {
+            Some(_) => {
+                assert_eq!(step.detected_at, detected, "k={k}");
+                declarations += 1;
+            }
+            None => assert_eq!(step.detected_at, None),
+        }
+    }
+    assert!(declarations >= 2, "{declarations}");
+    // Reset: back to a fresh session, any time accepted.
+    s.reset();
+    assert_eq!((s.last_time(), s.segments().count), (None, 0));
+    assert!(
+        s.step(-5.0, &f.t.raw_x(&[0.0; N]), &f.t.raw_u(&[0.0; M]))
+            .unwrap()
+            .new_segment
+    );
+}
+
+#[test]
+fn a_copied_session_continues_identically() {
+    let f = Fixture::new(36, 0.5);
+    let mut c = config(Method::MahaPr, 0.3, 0.02);
+    c.clear = 5;
+    let mut buf_a = vec![0.0; Session::storage_len(N, M)];
+    let mut a = session(&f.t, &f.thresholds, c, rules(0.5, None), &mut buf_a);
+    let mut buf_b = vec![0.0; Session::storage_len(N, M)];
+    let mut b = session(&f.t, &f.thresholds, c, rules(0.5, None), &mut buf_b);
+    let mut rng = Rng::new(14);
+    let time = |k: usize| 0.1 * k as f64 + if k >= 60 { 2.0 } else { 0.0 };
+    for k in 0..40 {
+        let (x, u) = faulty_row(&f.t, &mut rng, k, 30, 80);
+        a.step(time(k), &x, &u).unwrap();
+    }
+    b.copy_state_from(&a).unwrap();
+    for k in 40..120 {
+        let (x, u) = faulty_row(&f.t, &mut rng, k, 30, 80);
+        assert_eq!(
+            a.step(time(k), &x, &u).unwrap(),
+            b.step(time(k), &x, &u).unwrap()
+        );
+    }
+    assert_eq!(a.segments(), b.segments());
+    assert_eq!(a.segments().count, 2);
+    let mut buf_c = vec![0.0; Session::storage_len(N, M)];
+    let mut other = session(&f.t, &f.thresholds, c, rules(0.6, None), &mut buf_c);
+    assert!(other.copy_state_from(&a).is_err());
 }

@@ -10,17 +10,18 @@
 //! path (a test counts allocations); every failure is a status code, and a panic inside (none is
 //! known) is caught and returned as [`AEROFDI_STATUS_PANIC`] instead of unwinding into C.
 //!
-//! A step does what `aerofdi monitor` does with a used row: a time gap longer than the model's
-//! `segment_gap_s` starts a new segment, times must increase, a non-finite value skips the
-//! sample without changing the state, and the event says when the detection that led to a
-//! declaration happened. The header `include/aerofdi.h` is generated from this file by cbindgen
+//! A step is a used row of the core's `Session`, as in `aerofdi monitor` (the per-row rules are
+//! the session's): a time gap longer than the model's `segment_gap_s` starts a new segment, times
+//! must increase, a non-finite value skips the sample without changing the state, and the event
+//! says when the detection that led to a declaration happened. The header `include/aerofdi.h` is generated from this file by cbindgen
 //! (`tests/header.rs` checks it is current).
 
 use core::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Statistic,
+    Activation, Calibration, DetectorConfig, Error, Method, ModelView, Monitor, MonitorConfig,
+    Session, SessionConfig, Statistic,
 };
 
 /// Version of [`AerofdiModel`]'s layout; a model written for another version is refused.
@@ -199,12 +200,7 @@ pub struct AerofdiMonitor {
     /// [`MAGIC`] mixed with the monitor's address: a buffer that was never initialised, or was
     /// copied elsewhere (the monitor points into itself), is refused.
     tag: u64,
-    monitor: Monitor<'static>,
-    segment_gap_s: f64,
-    /// Time of the previous step (NaN: none since init or reset).
-    last_time: f64,
-    /// Time of the detection (or start) of the running bank (NaN: none).
-    detected_at: f64,
+    session: Session<'static>,
 }
 
 const MAGIC: u64 = 0xAE20_FD1F_F1CA_0001;
@@ -217,11 +213,6 @@ const _: () = assert!(align_of::<AerofdiMonitor>() <= AEROFDI_MONITOR_ALIGN);
 impl AerofdiMonitor {
     fn tag_at(address: *const AerofdiMonitor) -> u64 {
         MAGIC ^ address as usize as u64
-    }
-
-    /// Starts a new segment when `time` follows the previous step by more than the gap.
-    fn begins_segment(&self, time: f64) -> bool {
-        self.last_time.is_nan() || time - self.last_time > self.segment_gap_s
     }
 }
 
@@ -294,7 +285,7 @@ fn monitor_bytes(model: &AerofdiModel) -> Result<usize, AerofdiStatus> {
 unsafe fn core_model<'a>(
     model: &'a AerofdiModel,
     method: Method,
-) -> Result<(ModelView<'a>, Calibration<'a>, MonitorConfig), AerofdiStatus> {
+) -> Result<(ModelView<'a>, Calibration<'a>, MonitorConfig, SessionConfig), AerofdiStatus> {
     let (n, m) = (model.n, model.m);
     let nn = n.checked_mul(n).ok_or(AEROFDI_STATUS_INVALID_MODEL)?;
     let nm = n.checked_mul(m).ok_or(AEROFDI_STATUS_INVALID_MODEL)?;
@@ -326,10 +317,6 @@ unsafe fn core_model<'a>(
         AEROFDI_STATISTIC_NORM => Statistic::Norm,
         _ => return Err(AEROFDI_STATUS_INVALID_MODEL),
     };
-    let segment_gap_ok = model.segment_gap_s.is_finite() && model.segment_gap_s > 0.0;
-    if !segment_gap_ok {
-        return Err(AEROFDI_STATUS_INVALID_MODEL);
-    }
     let config = MonitorConfig {
         method,
         alpha: model.alpha,
@@ -349,7 +336,11 @@ unsafe fn core_model<'a>(
         release: model.release,
         clear: model.clear,
     };
-    Ok((view, calibration, config))
+    let rules = SessionConfig {
+        segment_gap_s: model.segment_gap_s,
+        trigger_at: None,
+    };
+    Ok((view, calibration, config, rules))
 }
 
 /// Writes to `*bytes` the size of a monitor of `model` with `method` (the same for every
@@ -412,7 +403,7 @@ pub unsafe extern "C" fn aerofdi_monitor_init(
         // SAFETY: aligned, and at least `size` > 8 writable bytes.
         unsafe { core::ptr::addr_of_mut!((*handle).tag).write(0) };
         // SAFETY: the caller's contract on the model's arrays.
-        let (view, calibration, config) = unsafe { core_model(model, method) }?;
+        let (view, calibration, config, rules) = unsafe { core_model(model, method) }?;
         let storage_len = (size - HEADER) / size_of::<f64>();
         // SAFETY: the buffer holds `size` writable bytes, aligned; the storage starts after the
         // handle, at a multiple of 8 bytes, and is the caller's until it stops using the monitor.
@@ -421,16 +412,13 @@ pub unsafe extern "C" fn aerofdi_monitor_init(
             core::ptr::write_bytes(start, 0, storage_len);
             core::slice::from_raw_parts_mut(start, storage_len)
         };
-        let core = Monitor::new(&view, &calibration, config, storage)
+        let session = Session::new(&view, &calibration, config, rules, storage)
             .map_err(|_| AEROFDI_STATUS_INVALID_MODEL)?;
         // SAFETY: `handle` is aligned and the buffer's first HEADER bytes are free.
         unsafe {
             handle.write(AerofdiMonitor {
                 tag: AerofdiMonitor::tag_at(handle),
-                monitor: core,
-                segment_gap_s: model.segment_gap_s,
-                last_time: f64::NAN,
-                detected_at: f64::NAN,
+                session,
             })
         };
         *out = handle;
@@ -484,32 +472,16 @@ pub unsafe extern "C" fn aerofdi_monitor_step(
         let out = unsafe { event.as_mut() }.ok_or(AEROFDI_STATUS_NULL_POINTER)?;
         *out = AerofdiEvent::NONE;
         let (x, u) = unsafe { (values(x, n)?, values(u, m)?) };
-        if !time.is_finite() {
-            return Err(AEROFDI_STATUS_BAD_TIME);
-        }
-        if time <= state.last_time {
-            return Err(AEROFDI_STATUS_TIME_ORDER);
-        }
-        let model = state.monitor.model();
-        if x.len() != model.n() || u.len() != model.m() {
-            return Err(AEROFDI_STATUS_LENGTH);
-        }
-        let new_segment = state.begins_segment(time);
-        if new_segment {
-            state.monitor.new_segment();
-        }
-        // Lengths are checked above, the only error of a step.
-        let d = state
-            .monitor
-            .step(x, u)
-            .map_err(|_| AEROFDI_STATUS_LENGTH)?;
-        state.last_time = time;
-        if d.events.detected || (d.active && state.detected_at.is_nan()) {
-            state.detected_at = time;
-        }
+        let step = state.session.step(time, x, u).map_err(|e| match e {
+            Error::TimeNotFinite => AEROFDI_STATUS_BAD_TIME,
+            Error::TimeNotAfter => AEROFDI_STATUS_TIME_ORDER,
+            // The lengths, the only other refusal of a step.
+            _ => AEROFDI_STATUS_LENGTH,
+        })?;
+        let d = &step.diagnosis;
         let mut e = AerofdiEvent {
             skipped: d.skipped,
-            new_segment,
+            new_segment: step.new_segment,
             alarm: d.detected,
             active: d.active,
             declared_count: d.declarations.len() as u32,
@@ -523,14 +495,11 @@ pub unsafe extern "C" fn aerofdi_monitor_step(
             e.kinds |= AEROFDI_EVENT_DECLARED;
             e.declared_sensor = sensor_index(declared.sensor);
             e.amplitude = declared.amplitude.unwrap_or(f64::NAN);
-            e.detected_at = state.detected_at;
+            e.detected_at = step.detected_at.unwrap_or(f64::NAN);
         }
         if let Some(sensor) = d.events.cleared {
             e.kinds |= AEROFDI_EVENT_CLEARED;
             e.cleared_sensor = sensor_index(sensor);
-        }
-        if !d.active {
-            state.detected_at = f64::NAN;
         }
         *out = e;
         Ok(())
@@ -551,9 +520,7 @@ pub unsafe extern "C" fn aerofdi_monitor_reset(monitor: *mut AerofdiMonitor) -> 
     guard(|| {
         // SAFETY: the caller's contract.
         let state = unsafe { handle(monitor) }?;
-        state.monitor.reset();
-        state.last_time = f64::NAN;
-        state.detected_at = f64::NAN;
+        state.session.reset();
         Ok(())
     })
 }

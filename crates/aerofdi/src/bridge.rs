@@ -2,12 +2,13 @@
 //! monitor settings the model records.
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Statistic,
+    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Session,
+    SessionConfig, Statistic,
 };
 
 use crate::config::{DetectionConfig, DetectionStatistic};
 
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result};
 use crate::model::ModelFile;
 
 /// A model's matrices as the row-major slices [`ModelView`] borrows.
@@ -31,6 +32,8 @@ pub struct ModelBuffers {
     alpha: f64,
     belief_threshold: f64,
     timing: Timing,
+    /// `[data] segment_gap_s`.
+    segment_gap_s: f64,
 }
 
 /// The detection settings of `[detection]` in the core's units: sample weights and counts.
@@ -103,6 +106,7 @@ impl ModelBuffers {
             alpha: model.bayes.alpha_distance,
             belief_threshold: model.bayes.threshold,
             timing: Timing::new(&model.config.detection, model.sample_time),
+            segment_gap_s: model.config.data.segment_gap_s,
         }
     }
 
@@ -168,13 +172,52 @@ impl ModelBuffers {
     /// directions, the calibration and the monitor settings) by building a monitor.
     pub fn check_with_core(&self) -> std::result::Result<(), aerofdi_core::Error> {
         let mut storage = self.monitor_storage();
-        Monitor::new(
-            &self.view(),
-            &self.calibration(),
-            self.monitor_config(Method::RbeTr, Activation::Detector),
-            &mut storage,
-        )
-        .map(|_| ())
+        self.new_monitor(Method::RbeTr, Activation::Detector, true, &mut storage)
+            .map(|_| ())
+    }
+
+    /// The one place the std crate builds a core monitor.
+    fn new_monitor<'s>(
+        &self,
+        method: Method,
+        activation: Activation,
+        all_isolations: bool,
+        storage: &'s mut [f64],
+    ) -> std::result::Result<Monitor<'s>, aerofdi_core::Error> {
+        let config = MonitorConfig {
+            all_isolations,
+            ..self.monitor_config(method, activation)
+        };
+        Monitor::new(&self.view(), &self.calibration(), config, storage)
+    }
+
+    /// A monitoring session of the model for `method` in `storage` (from
+    /// [`ModelBuffers::monitor_storage`]): segments at the model's `[data] segment_gap_s`; with
+    /// `trigger_at`, the bank starts at the first used row at or after it
+    /// ([`Activation::External`]), else at the detector's alarms. `all_isolations` as in
+    /// [`MonitorConfig::all_isolations`]. `model_path` names the model in core errors.
+    pub fn session<'s>(
+        &self,
+        method: Method,
+        trigger_at: Option<f64>,
+        all_isolations: bool,
+        storage: &'s mut [f64],
+        model_path: &std::path::Path,
+    ) -> Result<Session<'s>> {
+        let activation = match trigger_at {
+            Some(_) => Activation::External,
+            None => Activation::Detector,
+        };
+        let config = MonitorConfig {
+            all_isolations,
+            ..self.monitor_config(method, activation)
+        };
+        let rules = SessionConfig {
+            segment_gap_s: self.segment_gap_s,
+            trigger_at,
+        };
+        Session::new(&self.view(), &self.calibration(), config, rules, storage)
+            .map_err(core_error_in(model_path))
     }
 
     /// A buffer of the length a [`Monitor`] of this model needs.
@@ -199,13 +242,8 @@ impl ModelBuffers {
         activation: Activation,
         storage: &'s mut [f64],
     ) -> Result<Monitor<'s>> {
-        Monitor::new(
-            &self.view(),
-            &self.calibration(),
-            self.monitor_config(method, activation),
-            storage,
-        )
-        .map_err(core_error)
+        self.new_monitor(method, activation, true, storage)
+            .map_err(core_error)
     }
 }
 
@@ -221,46 +259,34 @@ pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> 
 /// [`core_error_in`] for a model in memory, whose every path was checked when it was read or
 /// fitted: a failure here is a programming error, reported as such rather than a panic.
 pub fn core_error(e: aerofdi_core::Error) -> Error {
-    core_error_in("<model in memory>".as_ref())(e)
+    core_error_in(MODEL_IN_MEMORY.as_ref())(e)
 }
 
-/// Tells, sample by sample, where a new segment of data begins: after a gap between used
-/// samples longer than `[data] segment_gap_s`, where the monitor's bias tracker, averages and
-/// detector restart ([`Monitor::new_segment`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segments {
-    gap_s: f64,
-    last: Option<f64>,
-    /// Segments begun so far.
-    pub count: usize,
-    /// Seconds spent in gaps between segments.
-    pub gap_seconds: f64,
-}
+/// How errors name a model in memory (see [`core_error`]).
+pub const MODEL_IN_MEMORY: &str = "<model in memory>";
 
-impl Segments {
-    /// Segments split at gaps longer than `gap_s` seconds.
-    pub fn new(gap_s: f64) -> Segments {
-        Segments {
-            gap_s,
-            last: None,
-            count: 0,
-            gap_seconds: 0.0,
+/// Where a new segment of data begins (after a gap between used samples longer than `[data]
+/// segment_gap_s`): the core's rule, shared with its [`Session`].
+pub use aerofdi_core::Segments;
+
+/// A row the core's [`Session`] refused, as the error users see: a time error names the time
+/// (and the previous row's) at `data` (a flight, or the model for the owned monitor), any other
+/// refusal is a core error on the model at `model_path`.
+pub fn row_error(
+    e: aerofdi_core::Error,
+    time: f64,
+    previous: Option<f64>,
+    data: &std::path::Path,
+    model_path: &std::path::Path,
+) -> Error {
+    match (e, previous) {
+        (aerofdi_core::Error::TimeNotFinite, _) => {
+            Error::data(data, DataErrorKind::RowTimeNotFinite { time })
         }
-    }
-
-    /// Whether the used sample at `time` begins a new segment (the first one does).
-    pub fn starts(&mut self, time: f64) -> bool {
-        let new = match self.last {
-            None => true,
-            Some(last) if time - last > self.gap_s => {
-                self.gap_seconds += time - last;
-                true
-            }
-            Some(_) => false,
-        };
-        self.last = Some(time);
-        self.count += usize::from(new);
-        new
+        (aerofdi_core::Error::TimeNotAfter, Some(previous)) => {
+            Error::data(data, DataErrorKind::RowTimeNotAfter { time, previous })
+        }
+        (source, _) => core_error_in(model_path)(source),
     }
 }
 

@@ -1,14 +1,14 @@
 //! A monitor that owns its model buffers and its storage, for callers that cannot keep the
-//! borrow of [`aerofdi_core::Monitor`] alive beside it (a Python object, a task sent to another
-//! thread). Row by row it does what `aerofdi monitor` does ([`crate::stream`]): times must
-//! increase, a gap longer than `[data] segment_gap_s` between used rows starts a new segment,
-//! an optional trigger time starts the bank (ideal detection); it returns each row's events.
+//! borrow of [`aerofdi_core::Session`] alive beside it (a Python object, a task sent to another
+//! thread). Row by row it feeds the core's session, as `aerofdi monitor` does
+//! ([`crate::stream`]), with the model's `[data] segment_gap_s` and an optional trigger time
+//! (ideal detection; the rules are the session's), and returns each row's events.
 
 use std::path::{Path, PathBuf};
 
-use aerofdi_core::{Activation, Method, Monitor};
+use aerofdi_core::{Method, Session, Step};
 
-use crate::bridge::{ModelBuffers, Segments, core_error_in};
+use crate::bridge::{ModelBuffers, row_error};
 use crate::data::Flight;
 use crate::error::{DataErrorKind, Error, EvaluateErrorKind, Result, Row};
 use crate::model::ModelFile;
@@ -50,13 +50,13 @@ pub struct MonitorEvent {
     pub detected_at: Option<f64>,
 }
 
-/// The core's monitor and the storage it borrows, in one value.
+/// The core's session and the storage it borrows, in one value.
 #[ouroboros::self_referencing]
 struct Core {
     storage: Vec<f64>,
     #[borrows(mut storage)]
     #[covariant]
-    monitor: Monitor<'this>,
+    session: Session<'this>,
 }
 
 /// A monitor of a model that owns everything it uses.
@@ -65,10 +65,6 @@ pub struct OwnedMonitor {
     method: Method,
     n: usize,
     m: usize,
-    trigger_at: Option<f64>,
-    segments: Segments,
-    last_time: Option<f64>,
-    detected_at: Option<f64>,
     /// Names the model in errors.
     model_path: PathBuf,
 }
@@ -91,20 +87,10 @@ impl OwnedMonitor {
             }));
         }
         let buffers = ModelBuffers::new(model);
-        let activation = match trigger_at {
-            Some(_) => Activation::External,
-            None => Activation::Detector,
-        };
         let core = CoreTryBuilder {
             storage: buffers.monitor_storage(),
-            monitor_builder: |storage: &mut Vec<f64>| {
-                Monitor::new(
-                    &buffers.view(),
-                    &buffers.calibration(),
-                    buffers.monitor_config(method, activation),
-                    storage,
-                )
-                .map_err(core_error_in(model_path))
+            session_builder: |storage: &mut Vec<f64>| {
+                buffers.session(method, trigger_at, true, storage, model_path)
             },
         }
         .try_build()?;
@@ -113,10 +99,6 @@ impl OwnedMonitor {
             method,
             n: model.n_x(),
             m: model.n_u(),
-            trigger_at,
-            segments: Segments::new(model.config.data.segment_gap_s),
-            last_time: None,
-            detected_at: None,
             model_path: model_path.to_path_buf(),
         })
     }
@@ -128,7 +110,7 @@ impl OwnedMonitor {
 
     /// Segments of used rows begun so far.
     pub fn segments(&self) -> usize {
-        self.segments.count
+        self.core.borrow_session().segments().count
     }
 
     /// One used row: sensor values `x` and inputs `u` in model order, converted to their units
@@ -146,79 +128,33 @@ impl OwnedMonitor {
         x: &[f64],
         u: &[f64],
     ) -> Result<Vec<MonitorEvent>> {
-        let data = |kind| Error::data(&self.model_path, kind);
         if x.len() != self.n || u.len() != self.m {
-            return Err(data(DataErrorKind::RowLength {
-                x: x.len(),
-                u: u.len(),
-                n: self.n,
-                m: self.m,
-            }));
+            return Err(Error::data(
+                &self.model_path,
+                DataErrorKind::RowLength {
+                    x: x.len(),
+                    u: u.len(),
+                    n: self.n,
+                    m: self.m,
+                },
+            ));
         }
-        if !time.is_finite() {
-            return Err(data(DataErrorKind::RowTimeNotFinite { time }));
-        }
-        if let Some(last) = self.last_time
-            && time <= last
-        {
-            return Err(data(DataErrorKind::RowTimeNotAfter {
-                time,
-                previous: last,
-            }));
-        }
-        self.last_time = Some(time);
-        if !used {
-            return Ok(Vec::new());
-        }
-        let starts = self.segments.starts(time);
-        let trigger = self.trigger_at.is_some_and(|t| time >= t);
-        let d = self
-            .core
-            .with_monitor_mut(|monitor| {
-                if starts {
-                    monitor.new_segment();
-                }
-                if trigger {
-                    monitor.trigger();
-                }
-                monitor.step(x, u)
-            })
-            .map_err(core_error_in(&self.model_path))?;
-        if d.events.detected || (d.active && self.detected_at.is_none()) {
-            self.detected_at = Some(time);
-        }
-        let mut events = Vec::new();
-        if d.events.detected {
-            events.push(MonitorEvent {
-                time,
-                kind: EventKind::Detected,
-                sensor: None,
-                amplitude: None,
-                detected_at: None,
-            });
-        }
-        if let Some(declared) = d.events.declared {
-            events.push(MonitorEvent {
-                time,
-                kind: EventKind::Declared,
-                sensor: Some(declared.sensor),
-                amplitude: declared.amplitude,
-                detected_at: Some(self.detected_at.unwrap_or(time)),
-            });
-        }
-        if let Some(sensor) = d.events.cleared {
-            events.push(MonitorEvent {
-                time,
-                kind: EventKind::Cleared,
-                sensor: Some(sensor),
-                amplitude: None,
-                detected_at: None,
-            });
-        }
-        if !d.active {
-            self.detected_at = None;
-        }
-        Ok(events)
+        let path = self.model_path.as_path();
+        let step = self.core.with_session_mut(|session| {
+            let refused = |e, s: &Session<'_>| row_error(e, time, s.last_time(), path, path);
+            if used {
+                session
+                    .step(time, x, u)
+                    .map(Some)
+                    .map_err(|e| refused(e, session))
+            } else {
+                session
+                    .unused(time)
+                    .map(|()| None)
+                    .map_err(|e| refused(e, session))
+            }
+        })?;
+        Ok(step.map_or_else(Vec::new, |step| events(&step)))
     }
 
     /// Every row of `flight` (read with the model's configuration), its events in order.
@@ -241,18 +177,51 @@ impl OwnedMonitor {
                 })?;
             events.extend(row);
         }
-        if let Some(t) = self.trigger_at
-            && self.last_time.is_none_or(|last| t > last)
-        {
+        let session = self.core.borrow_session();
+        if let Some(t) = session.trigger_pending() {
             return Err(Error::data(
                 &flight.path,
                 DataErrorKind::TriggerAfterEnd {
                     trigger: t,
-                    last: self.last_time,
+                    last: session.last_time(),
                     said_last: false,
                 },
             ));
         }
         Ok(events)
     }
+}
+
+/// The events of one step, in the order of `aerofdi monitor`'s JSON lines.
+fn events(step: &Step) -> Vec<MonitorEvent> {
+    let (time, e) = (step.time, &step.diagnosis.events);
+    let mut events = Vec::new();
+    if e.detected {
+        events.push(MonitorEvent {
+            time,
+            kind: EventKind::Detected,
+            sensor: None,
+            amplitude: None,
+            detected_at: None,
+        });
+    }
+    if let Some(declared) = e.declared {
+        events.push(MonitorEvent {
+            time,
+            kind: EventKind::Declared,
+            sensor: Some(declared.sensor),
+            amplitude: declared.amplitude,
+            detected_at: step.detected_at,
+        });
+    }
+    if let Some(sensor) = e.cleared {
+        events.push(MonitorEvent {
+            time,
+            kind: EventKind::Cleared,
+            sensor: Some(sensor),
+            amplitude: None,
+            detected_at: None,
+        });
+    }
+    events
 }

@@ -1,6 +1,7 @@
 //! The streaming monitor: a flight's rows in (a CSV file or a live telemetry pipe, read row by
-//! row; a ULog, DataFlash or Parquet file, read whole through the log readers), one diagnosis of
-//! the core's [`Monitor`](aerofdi_core::Monitor) out per row, as JSON lines or as events only.
+//! row; a ULog, DataFlash or Parquet file, read whole through the log readers), each fed to the
+//! core's [`Session`] (which owns the per-row rules), one diagnosis out per row, as JSON lines or
+//! as events only.
 //!
 //! Every row is read exactly as `fit` reads it (one [`Plan`] of the model's configuration):
 //! each signal from its `source` column, converted by its `scale` and `offset`, the sample rule
@@ -18,11 +19,11 @@
 use std::io::{BufRead, Write};
 use std::path::Path;
 
-use aerofdi_core::{Activation, Diagnosis, Method};
+use aerofdi_core::{Diagnosis, Method, Session};
 use serde_json::json;
 
-use crate::bridge::{ModelBuffers, Segments, core_error_in};
-use crate::data::{Format, Header, Plan};
+use crate::bridge::{ModelBuffers, core_error_in, row_error};
+use crate::data::{Format, Plan, PlanRows};
 use crate::error::{DataErrorKind, Error, EvaluateErrorKind, Result, Row as TableRow};
 use crate::model::ModelFile;
 
@@ -94,15 +95,13 @@ struct Row<'a> {
     u: &'a [f64],
 }
 
-/// The monitor over rows, writing as it goes.
+/// The session over rows, writing as it goes.
 struct Runner<'m, W: Write> {
     model: &'m ModelFile,
+    model_path: &'m Path,
     settings: StreamSettings,
     output: W,
     summary: StreamSummary,
-    segments: Segments,
-    detected_at: Option<f64>,
-    last_time: Option<f64>,
     beliefs: Vec<f64>,
 }
 
@@ -118,35 +117,27 @@ pub fn monitor_csv(
     name: &Path,
 ) -> Result<StreamSummary> {
     check_trigger(settings)?;
-    let unreadable = |e: ::csv::Error| crate::data::unreadable(name, e);
     let plan = Plan::of(&model.config);
-    let mut reader = ::csv::ReaderBuilder::new()
+    let reader = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_reader(input);
-    let header = Header::new(reader.headers().map_err(unreadable)?);
-    let time_col = header.find(name, &plan.time_column, "time column")?;
-    let cols: Vec<usize> = plan
-        .wanted
-        .iter()
-        .map(|w| header.find(name, w.source_name(), w.role))
-        .collect::<Result<_>>()?;
+    let mut rows = PlanRows::new(reader, name, &plan, |path, e| {
+        crate::data::unreadable(path, e)
+    })?;
     let (n, m) = (plan.n_x, plan.n_u);
     let mut values = vec![0.0; plan.wanted.len()];
-    let mut runner = Runner::new(model, settings, output);
+    let mut runner = Runner::new(model, model_path, settings, output);
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.monitor_storage();
-    let mut monitor = new_monitor(&buffers, &runner, &mut storage, model_path)?;
-    let mut record = ::csv::StringRecord::new();
-    while reader.read_record(&mut record).map_err(unreadable)? {
-        let time = header.number(name, &record, time_col)?;
-        for ((v, &c), w) in values.iter_mut().zip(&cols).zip(&plan.wanted) {
-            *v = w.source.convert(header.number(name, &record, c)?);
+    let mut session = runner.session(&buffers, &mut storage)?;
+    while let Some((line, time)) = rows.next(&mut values)? {
+        for (v, w) in values.iter_mut().zip(&plan.wanted) {
+            *v = w.source.convert(*v);
         }
         let used = model
             .sample_rule
             .as_ref()
             .is_none_or(|rule| rule.holds(&plan.rule, |i| values[i]));
-        let line = record.position().map_or(0, |p| p.line());
         let row = Row {
             time,
             used,
@@ -154,10 +145,10 @@ pub fn monitor_csv(
             u: &values[n..n + m],
         };
         runner
-            .row(&mut monitor, &row, model_path)
+            .row(&mut session, &row)
             .map_err(|e| locate(e, name, TableRow::Line(line)))?;
     }
-    runner.finish(name)
+    runner.finish(&session, name)
 }
 
 /// Runs the monitor of `model` over a flight log read whole (ULog, DataFlash, Parquet, or CSV
@@ -171,10 +162,10 @@ pub fn monitor_file(
 ) -> Result<StreamSummary> {
     check_trigger(settings)?;
     let flight = crate::data::read_flight(path, &model.config)?;
-    let mut runner = Runner::new(model, settings, output);
+    let mut runner = Runner::new(model, model_path, settings, output);
     let buffers = ModelBuffers::new(model);
     let mut storage = buffers.monitor_storage();
-    let mut monitor = new_monitor(&buffers, &runner, &mut storage, model_path)?;
+    let mut session = runner.session(&buffers, &mut storage)?;
     for k in 0..flight.rows() {
         let row = Row {
             time: flight.time[k],
@@ -183,10 +174,10 @@ pub fn monitor_file(
             u: flight.u_row(k),
         };
         runner
-            .row(&mut monitor, &row, model_path)
+            .row(&mut session, &row)
             .map_err(|e| locate(e, path, TableRow::Number(k + 1)))?;
     }
-    runner.finish(path)
+    runner.finish(&session, path)
 }
 
 /// Whether `path` is read whole by [`monitor_file`] rather than streamed: every format but CSV,
@@ -194,21 +185,6 @@ pub fn monitor_file(
 pub fn reads_whole(model: &ModelFile, path: &Path) -> Result<bool> {
     let phases = model.config.data.min_duration_s > 0.0 || model.config.data.bridge_gaps_s > 0.0;
     Ok(Format::of(path)? != Format::Csv || phases)
-}
-
-fn new_monitor<'s, W: Write>(
-    buffers: &ModelBuffers,
-    runner: &Runner<'_, W>,
-    storage: &'s mut [f64],
-    model_path: &Path,
-) -> Result<aerofdi_core::Monitor<'s>> {
-    aerofdi_core::Monitor::new(
-        &buffers.view(),
-        &buffers.calibration(),
-        buffers.monitor_config(runner.settings.method, runner.activation()),
-        storage,
-    )
-    .map_err(core_error_in(model_path))
 }
 
 fn check_trigger(settings: StreamSettings) -> Result<()> {
@@ -231,24 +207,25 @@ fn locate(e: Error, path: &Path, row: TableRow) -> Error {
 }
 
 impl<'m, W: Write> Runner<'m, W> {
-    fn new(model: &'m ModelFile, settings: StreamSettings, output: W) -> Self {
+    fn new(
+        model: &'m ModelFile,
+        model_path: &'m Path,
+        settings: StreamSettings,
+        output: W,
+    ) -> Self {
         Runner {
             model,
+            model_path,
             settings,
             output,
             summary: StreamSummary::default(),
-            segments: Segments::new(model.config.data.segment_gap_s),
-            detected_at: None,
-            last_time: None,
             beliefs: vec![0.0; model.n_x()],
         }
     }
 
-    fn activation(&self) -> Activation {
-        match self.settings.trigger_at {
-            Some(_) => Activation::External,
-            None => Activation::Detector,
-        }
+    fn session<'s>(&self, buffers: &ModelBuffers, storage: &'s mut [f64]) -> Result<Session<'s>> {
+        let s = &self.settings;
+        buffers.session(s.method, s.trigger_at, true, storage, self.model_path)
     }
 
     fn write(&mut self, line: std::fmt::Arguments<'_>) -> Result<()> {
@@ -258,52 +235,27 @@ impl<'m, W: Write> Runner<'m, W> {
         self.output.flush().map_err(io)
     }
 
-    fn row(
-        &mut self,
-        monitor: &mut aerofdi_core::Monitor<'_>,
-        row: &Row<'_>,
-        model_path: &Path,
-    ) -> Result<()> {
-        let time = row.time;
-        if !time.is_finite() {
-            return Err(Error::data("", DataErrorKind::RowTimeNotFinite { time }));
-        }
-        if let Some(last) = self.last_time
-            && time <= last
-        {
-            return Err(Error::data(
-                "",
-                DataErrorKind::RowTimeNotAfter {
-                    time,
-                    previous: last,
-                },
-            ));
-        }
-        self.last_time = Some(time);
-        self.summary.rows += 1;
+    fn row(&mut self, session: &mut Session<'_>, row: &Row<'_>) -> Result<()> {
+        let (time, model_path) = (row.time, self.model_path);
+        let refused =
+            |e, s: &Session<'_>| row_error(e, time, s.last_time(), "".as_ref(), model_path);
         if !row.used {
+            session.unused(time).map_err(|e| refused(e, session))?;
+            self.summary.rows += 1;
             if self.settings.output == Output::JsonLines {
                 self.write(format_args!("{}", json!({"time": time, "used": false})))?;
             }
             return Ok(());
         }
+        let step = session
+            .step(time, row.x, row.u)
+            .map_err(|e| refused(e, session))?;
+        let d = &step.diagnosis;
+        self.summary.rows += 1;
         self.summary.used += 1;
-        if self.segments.starts(time) {
-            monitor.new_segment();
-        }
-        if self.settings.trigger_at.is_some_and(|t| time >= t) {
-            monitor.trigger();
-        }
-        let d = monitor
-            .step(row.x, row.u)
-            .map_err(core_error_in(model_path))?;
-        self.summary.segments = self.segments.count;
+        self.summary.segments = session.segments().count;
         self.summary.skipped += usize::from(d.skipped);
         self.summary.alarms += usize::from(d.detected);
-        // The start of the current activation: an alarm's, or the trigger's.
-        if d.events.detected || (d.active && self.detected_at.is_none()) {
-            self.detected_at = Some(time);
-        }
         if d.events.detected {
             self.summary.detections += 1;
         }
@@ -328,7 +280,7 @@ impl<'m, W: Write> Runner<'m, W> {
                 time,
                 sensor: self.model.sensors[declared.sensor].name.clone(),
                 amplitude: declared.amplitude,
-                detected_at: self.detected_at.unwrap_or(time),
+                detected_at: step.detected_at.unwrap_or(time),
             };
             if self.settings.output == Output::Summary {
                 let text = describe(&declaration, self.model, declared.sensor);
@@ -336,14 +288,12 @@ impl<'m, W: Write> Runner<'m, W> {
             }
             self.summary.declarations.push(declaration);
         }
-        if !d.active {
-            self.detected_at = None;
-        }
         if self.settings.output == Output::JsonLines {
-            monitor
+            session
+                .monitor()
                 .beliefs(&mut self.beliefs)
-                .map_err(core_error_in(model_path))?;
-            let line = self.json_line(time, &d);
+                .map_err(core_error_in(self.model_path))?;
+            let line = self.json_line(time, d);
             self.write(format_args!("{line}"))?;
         }
         Ok(())
@@ -390,15 +340,13 @@ impl<'m, W: Write> Runner<'m, W> {
         })
     }
 
-    fn finish(mut self, name: &Path) -> Result<StreamSummary> {
-        if let Some(t) = self.settings.trigger_at
-            && self.last_time.is_none_or(|last| t > last)
-        {
+    fn finish(mut self, session: &Session<'_>, name: &Path) -> Result<StreamSummary> {
+        if let Some(t) = session.trigger_pending() {
             return Err(Error::data(
                 name,
                 DataErrorKind::TriggerAfterEnd {
                     trigger: t,
-                    last: self.last_time,
+                    last: session.last_time(),
                     said_last: true,
                 },
             ));

@@ -41,35 +41,19 @@ impl LogSource for CsvFile {
 
 /// The time column and the raw columns of `plan`, by header name.
 fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
-    let mut reader = ::csv::ReaderBuilder::new()
+    let file = ::csv::ReaderBuilder::new()
         .has_headers(true)
         .from_path(path)
         .map_err(|e| csv_error(path, e))?;
-    let header = Header::new(reader.headers().map_err(|e| csv_error(path, e))?);
-    let find = |name: &str, role: &str| header.find(path, name, role);
-
-    let time_col = find(&plan.time_column, "time column")?;
-    let cols: Vec<usize> = plan
-        .wanted
-        .iter()
-        .map(|w| find(w.source_name(), w.role))
-        .collect::<Result<_>>()?;
-
+    let mut rows = PlanRows::new(file, path, plan, csv_error)?;
     let mut time = Vec::new();
-    let mut columns = vec![Vec::new(); cols.len()];
+    let mut columns = vec![Vec::new(); plan.wanted.len()];
+    let mut values = vec![0.0; plan.wanted.len()];
     let mut lines: Vec<u64> = Vec::new();
-    let mut record = ::csv::StringRecord::new();
-    loop {
-        match reader.read_record(&mut record) {
-            Ok(true) => {}
-            Ok(false) => break,
-            Err(e) => return Err(csv_error(path, e)),
-        }
-        let line = record.position().map_or(0, |p| p.line());
-        let cell = |col: usize| header.number(path, &record, col);
-        time.push(cell(time_col)?);
-        for (column, &c) in columns.iter_mut().zip(&cols) {
-            column.push(cell(c)?);
+    while let Some((line, t)) = rows.next(&mut values)? {
+        time.push(t);
+        for (column, &v) in columns.iter_mut().zip(&values) {
+            column.push(v);
         }
         lines.push(line);
     }
@@ -82,9 +66,68 @@ fn read_table(path: &Path, plan: &Plan) -> Result<Table> {
     Ok(Table {
         time,
         columns,
-        time_name: header.names[time_col].clone(),
+        time_name: rows.header.names[rows.time_col].clone(),
         row_label: Box::new(move |k| Row::Line(lines[k])),
     })
+}
+
+/// The rows of a CSV table as `plan` reads them, one at a time (a file, or a live pipe that is
+/// never read whole): the time column and the raw cells of `plan.wanted`, found by header name.
+/// The one CSV row reader of the flight reader and the streaming monitor.
+pub(crate) struct PlanRows<R> {
+    reader: ::csv::Reader<R>,
+    header: Header,
+    time_col: usize,
+    cols: Vec<usize>,
+    record: ::csv::StringRecord,
+    path: PathBuf,
+    /// How a reader's error becomes ours.
+    on_error: fn(&Path, ::csv::Error) -> Error,
+}
+
+impl<R: std::io::Read> PlanRows<R> {
+    /// Reads the header of `reader` and finds the columns of `plan`; `path` names the table in
+    /// errors, `on_error` turns the reader's errors into ours.
+    pub(crate) fn new(
+        mut reader: ::csv::Reader<R>,
+        path: &Path,
+        plan: &Plan,
+        on_error: fn(&Path, ::csv::Error) -> Error,
+    ) -> Result<PlanRows<R>> {
+        let header = Header::new(reader.headers().map_err(|e| on_error(path, e))?);
+        let time_col = header.find(path, &plan.time_column, "time column")?;
+        let cols: Vec<usize> = plan
+            .wanted
+            .iter()
+            .map(|w| header.find(path, w.source_name(), w.role))
+            .collect::<Result<_>>()?;
+        Ok(PlanRows {
+            reader,
+            header,
+            time_col,
+            cols,
+            record: ::csv::StringRecord::new(),
+            path: path.to_path_buf(),
+            on_error,
+        })
+    }
+
+    /// The next row: its raw cells into `values` (`plan.wanted` order) and its line (the header
+    /// is line 1) and time; `None` after the last row.
+    pub(crate) fn next(&mut self, values: &mut [f64]) -> Result<Option<(u64, f64)>> {
+        let path = self.path.as_path();
+        match self.reader.read_record(&mut self.record) {
+            Ok(true) => {}
+            Ok(false) => return Ok(None),
+            Err(e) => return Err((self.on_error)(path, e)),
+        }
+        let line = self.record.position().map_or(0, |p| p.line());
+        let time = self.header.number(path, &self.record, self.time_col)?;
+        for (v, &c) in values.iter_mut().zip(&self.cols) {
+            *v = self.header.number(path, &self.record, c)?;
+        }
+        Ok(Some((line, time)))
+    }
 }
 
 /// A CSV header row: finds columns by name and reads cells as numbers, with errors that name

@@ -38,6 +38,7 @@ pub mod write;
 use std::path::{Path, PathBuf};
 
 pub use self::csv::Header;
+pub(crate) use self::csv::PlanRows;
 pub use self::csv::read_csv;
 pub use self::flight::Flight;
 pub use self::format::Format;

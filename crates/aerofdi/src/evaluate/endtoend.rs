@@ -1,22 +1,21 @@
-//! The end-to-end campaign: what a user flying the monitor gets. The core's `Monitor`, with the
-//! model's own detector, bias tracker and clearing, runs over each evaluation flight from the
-//! start of its segments; at each onset a step fault of amplitude `A` is added on sensor `i`,
-//! and the onset is scored by the monitor's first declaration within the observation window:
+//! The end-to-end campaign: what a user flying the monitor gets. The core's `Session`, with the
+//! model's own detector, bias tracker, clearing and segments, runs over each evaluation flight;
+//! at each onset a step fault of amplitude `A` is added on sensor `i`, and the onset is scored by the monitor's first declaration within the observation window:
 //! *correct* (the faulty sensor), *wrong* (another sensor) or *missed* (none). Delays are from
 //! the onset, its own sample included (0 s = on the onset sample): to the first detector alarm
 //! (0 if one is already on) and to a correct declaration.
 //!
 //! The monitor's state just before an onset does not depend on the fault, so the clean flight is
-//! run once per method and its state is copied at each onset ([`Monitor::copy_state_from`]) for
+//! run once per method and its state is copied at each onset ([`Session::copy_state_from`]) for
 //! every (sensor, amplitude): the faulty runs start from exactly the state an uninterrupted run
 //! would have, and stop at their first declaration. The same clean runs give the false alarms:
 //! detections and declarations per flight hour of the fault-free flights.
 
-use aerofdi_core::{Activation, Method, Monitor, MonitorConfig};
+use aerofdi_core::{Method, Session};
 use rayon::prelude::*;
 
 use super::online::FlightResiduals;
-use crate::bridge::{ModelBuffers, core_error};
+use crate::bridge::{MODEL_IN_MEMORY, ModelBuffers, core_error};
 use crate::error::{Error, EvaluateErrorKind, Result};
 
 /// One point of the end-to-end curves.
@@ -212,17 +211,11 @@ fn run_flight(
 ) -> Result<FlightRun> {
     let n = std_x.len();
     // Only the chosen method's isolations: the same decisions, a cheaper step.
-    let config = MonitorConfig {
-        all_isolations: false,
-        ..buffers.monitor_config(method, Activation::Detector)
-    };
-    let monitor = |storage| {
-        Monitor::new(&buffers.view(), &buffers.calibration(), config, storage).map_err(core_error)
-    };
+    let session = |storage| buffers.session(method, None, false, storage, MODEL_IN_MEMORY.as_ref());
     let mut clean_storage = buffers.monitor_storage();
-    let mut clean = monitor(&mut clean_storage)?;
+    let mut clean = session(&mut clean_storage)?;
     let mut branch_storage = buffers.monitor_storage();
-    let mut branch = monitor(&mut branch_storage)?;
+    let mut branch = session(&mut branch_storage)?;
     let slots: usize = faults.iter().map(|(_, a)| a.len()).sum();
     let mut out = FlightRun {
         outcomes: vec![Vec::with_capacity(onsets.len()); slots],
@@ -232,9 +225,6 @@ fn run_flight(
     let mut r = vec![0.0; n];
     let mut next_onset = onsets.iter().copied().peekable();
     for s in 0..flight.len() {
-        if flight.starts[s] {
-            clean.new_segment();
-        }
         while next_onset.peek() == Some(&s) {
             next_onset.next();
             let mut slot = 0;
@@ -250,17 +240,20 @@ fn run_flight(
                 }
             }
         }
-        let d = clean.step_residual(flight.raw_row(s)).map_err(core_error)?;
+        let step = clean
+            .step_residual(flight.time[s], flight.raw_row(s))
+            .map_err(core_error)?;
+        let d = &step.diagnosis;
         out.detections += usize::from(d.events.detected);
         out.declarations += usize::from(d.events.declared.is_some());
     }
     Ok(out)
 }
 
-/// Runs `monitor` from used sample `onset` for up to `window` samples with the fault `add(k)`
+/// Runs `session` from used sample `onset` for up to `window` samples with the fault `add(k)`
 /// added to component `k` of the raw residual, until its first declaration.
 pub fn run_faulty(
-    monitor: &mut Monitor<'_>,
+    session: &mut Session<'_>,
     flight: &FlightResiduals,
     onset: usize,
     window: usize,
@@ -283,7 +276,10 @@ pub fn run_faulty(
         for (k, (v, raw)) in r.iter_mut().zip(flight.raw_row(s)).enumerate() {
             *v = raw + add(k);
         }
-        let d = monitor.step_residual(r).map_err(core_error)?;
+        let step = session
+            .step_residual(flight.time[s], r)
+            .map_err(core_error)?;
+        let d = &step.diagnosis;
         let t = flight.time[s] - flight.time[onset];
         if d.detected && outcome.detection.is_none() {
             outcome.detection = Some(t);
