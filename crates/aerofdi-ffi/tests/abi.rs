@@ -1,12 +1,13 @@
 //! The C ABI called as C calls it: every status code, the events of a fault that comes and goes,
-//! segments, skipped samples, and the same decisions as the core's own monitor.
+//! segments, skipped samples, and the same events as the core's own session fed directly.
 
 mod common;
 
 use std::ptr::{null, null_mut};
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Statistic,
+    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Session,
+    SessionConfig, Statistic,
 };
 use aerofdi_ffi::*;
 use common::*;
@@ -385,7 +386,7 @@ fn noise(state: &mut u64) -> f64 {
 }
 
 #[test]
-fn the_decisions_are_the_core_monitors() {
+fn the_events_are_the_core_sessions() {
     let model = model();
     let view = ModelView {
         n: 2,
@@ -430,8 +431,12 @@ fn the_decisions_are_the_core_monitors() {
             release: model.release,
             clear: model.clear,
         };
-        let mut storage = vec![0.0; Monitor::storage_len(2, 1)];
-        let mut core = Monitor::new(&view, &calibration, config, &mut storage).unwrap();
+        let rules = SessionConfig {
+            segment_gap_s: model.segment_gap_s,
+            trigger_at: None,
+        };
+        let mut storage = vec![0.0; Session::storage_len(2, 1)];
+        let mut core = Session::new(&view, &calibration, config, rules, &mut storage).unwrap();
         let mut memory = buffer(size(&model));
         let mut handle = null_mut();
         let status = unsafe {
@@ -445,8 +450,14 @@ fn the_decisions_are_the_core_monitors() {
         };
         assert_eq!(status, AEROFDI_STATUS_OK);
         let mut state = 7;
-        let mut seen = 0;
+        let (mut seen, mut time, mut segments) = (0, 0.0, 0);
         for k in 0..3000 {
+            // Every 500 samples a gap longer than the model's: a new segment.
+            time += if k % 500 == 499 {
+                model.segment_gap_s + 1.0
+            } else {
+                0.1
+            };
             // Faults of random size on random sensors, on and off.
             let fault = if (k / 40) % 3 == 1 {
                 4.0 * noise(&mut state) + 2.0
@@ -458,9 +469,15 @@ fn the_decisions_are_the_core_monitors() {
             let u = [noise(&mut state)];
             x[on] += fault * STD_X[on];
             x[0] += 0.5 * u[0];
-            let d = core.step(&x, &u).unwrap();
-            let (status, e) = step(handle, k as f64 * 0.1, &x, &u);
+            let session = core.step(time, &x, &u).unwrap();
+            let d = session.diagnosis;
+            let (status, e) = step(handle, time, &x, &u);
             assert_eq!(status, AEROFDI_STATUS_OK);
+            assert_eq!(e.new_segment, session.new_segment, "sample {k}");
+            segments += usize::from(e.new_segment);
+            assert_eq!(e.skipped, d.skipped);
+            let detected_at = Some(e.detected_at).filter(|t| !t.is_nan());
+            assert_eq!(detected_at, session.detected_at, "sample {k}, {method}");
             assert_eq!(e.kinds & AEROFDI_EVENT_DETECTED != 0, d.events.detected);
             assert_eq!(e.alarm, d.detected);
             assert_eq!(e.active, d.active);
@@ -475,5 +492,7 @@ fn the_decisions_are_the_core_monitors() {
             seen += usize::from(e.kinds != AEROFDI_EVENT_NONE);
         }
         assert!(seen > 10, "{method}: only {seen} events");
+        // The first sample and six gaps.
+        assert_eq!(segments, 7);
     }
 }

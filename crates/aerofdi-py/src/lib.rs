@@ -11,7 +11,7 @@ use aerofdi::evaluate::{Evaluation, Settings};
 use aerofdi::identify::{Fitting, FlightSummary, Role, Step};
 use aerofdi::owned_monitor::{MonitorEvent, OwnedMonitor};
 use aerofdi::{Config, Error, Flight, Method, ModelFile};
-use aerofdi_core::{Frame, Validity};
+use aerofdi_core::Frame;
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
@@ -272,30 +272,13 @@ impl PyModel {
 }
 
 impl PyModel {
-    /// Loads every used row of `flight` into the core and calls `each(row, frame, core)` for
-    /// the rows whose residual is finite.
+    /// Calls `each(row, frame, core)` for the used rows of `flight` whose values are finite.
     fn each_frame(
         &self,
         flight: &Flight,
-        mut each: impl FnMut(usize, &Frame<'_>, &aerofdi_core::PreparedModel<'_>) -> aerofdi::Result<()>,
+        each: impl FnMut(usize, &Frame<'_>, &aerofdi_core::PreparedModel<'_>) -> aerofdi::Result<()>,
     ) -> aerofdi::Result<()> {
-        let (n, m) = (self.model.n_x(), self.model.n_u());
-        let buffers = aerofdi::bridge::ModelBuffers::new(&self.model);
-        let mut storage = buffers.model_storage();
-        let core = buffers.prepare(&mut storage)?;
-        let mut frame_buf = vec![0.0; Frame::len(n, m)];
-        let mut frame = Frame::new(n, m, &mut frame_buf).map_err(aerofdi::bridge::core_error)?;
-        for k in flight.used_indices() {
-            // Used rows have finite values (the readers check): a non-finite residual would be
-            // an inconsistent model, which `prepare` refuses.
-            let valid = core
-                .load(&mut frame, flight.x_row(k), flight.u_row(k))
-                .map_err(aerofdi::bridge::core_error)?;
-            if valid == Validity::Finite {
-                each(k, &frame, &core)?;
-            }
-        }
-        Ok(())
+        aerofdi::bridge::ModelBuffers::new(&self.model).each_frame(flight, each)
     }
 }
 

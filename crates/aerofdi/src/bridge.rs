@@ -1,9 +1,10 @@
 //! The bridge from a [`ModelFile`] to the `no_std` core: flat buffers the core borrows, and the
-//! monitor settings the model records.
+//! monitor settings the model records. [`ModelBuffers`] is the one place that builds the core's
+//! monitors and sessions; public are it and [`core_error`], the rest is the crate's.
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Session,
-    SessionConfig, Statistic,
+    Activation, Calibration, DetectorConfig, Frame, Method, ModelView, Monitor, MonitorConfig,
+    PreparedModel, Session, SessionConfig, Statistic, Validity,
 };
 
 use crate::config::{DetectionConfig, DetectionStatistic};
@@ -38,7 +39,7 @@ pub struct ModelBuffers {
 
 /// The detection settings of `[detection]` in the core's units: sample weights and counts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Timing {
+pub(crate) struct Timing {
     pub statistic: Statistic,
     /// `λ_d = min(1, Ts / average_s)`.
     pub average: f64,
@@ -54,7 +55,7 @@ pub struct Timing {
 
 impl Timing {
     /// The core's view of `settings` at `sample_time` seconds per sample.
-    pub fn new(settings: &DetectionConfig, sample_time: f64) -> Timing {
+    pub(crate) fn new(settings: &DetectionConfig, sample_time: f64) -> Timing {
         // Saturating float-to-int conversions: a huge time means "never".
         let samples = |seconds: f64| (seconds / sample_time).round() as u32;
         Timing {
@@ -235,6 +236,29 @@ impl ModelBuffers {
         aerofdi_core::PreparedModel::new(&self.view(), storage).map_err(core_error)
     }
 
+    /// Loads every used row of `flight` into the prepared model (z-scores, `r`, `ρ`: eq 44, 6,
+    /// 25) and calls `each(row, frame, model)` for the rows whose values are finite (the others
+    /// are skipped, as the monitor skips them).
+    pub fn each_frame(
+        &self,
+        flight: &crate::data::Flight,
+        mut each: impl FnMut(usize, &Frame<'_>, &PreparedModel<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let mut storage = self.model_storage();
+        let core = self.prepare(&mut storage)?;
+        let mut frame_buf = vec![0.0; Frame::len(self.n, self.m)];
+        let mut frame = Frame::new(self.n, self.m, &mut frame_buf).map_err(core_error)?;
+        for k in flight.used_indices() {
+            let valid = core
+                .load(&mut frame, flight.x_row(k), flight.u_row(k))
+                .map_err(core_error)?;
+            if valid == Validity::Finite {
+                each(k, &frame, &core)?;
+            }
+        }
+        Ok(())
+    }
+
     /// A monitor in `storage` (from [`ModelBuffers::monitor_storage`]).
     pub fn monitor<'s>(
         &self,
@@ -249,7 +273,7 @@ impl ModelBuffers {
 
 /// A core error on a model that passed [`ModelFile::check`] means the model file is inconsistent
 /// (e.g. W_t does not whiten S_r); `path` names the model file.
-pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
+pub(crate) fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
     move |source| Error::Core {
         path: path.to_path_buf(),
         source,
@@ -263,16 +287,16 @@ pub fn core_error(e: aerofdi_core::Error) -> Error {
 }
 
 /// How errors name a model in memory (see [`core_error`]).
-pub const MODEL_IN_MEMORY: &str = "<model in memory>";
+pub(crate) const MODEL_IN_MEMORY: &str = "<model in memory>";
 
 /// Where a new segment of data begins (after a gap between used samples longer than `[data]
 /// segment_gap_s`): the core's rule, shared with its [`Session`].
-pub use aerofdi_core::Segments;
+pub(crate) use aerofdi_core::Segments;
 
 /// A row the core's [`Session`] refused, as the error users see: a time error names the time
 /// (and the previous row's) at `data` (a flight, or the model for the owned monitor), any other
 /// refusal is a core error on the model at `model_path`.
-pub fn row_error(
+pub(crate) fn row_error(
     e: aerofdi_core::Error,
     time: f64,
     previous: Option<f64>,
@@ -293,7 +317,7 @@ pub fn row_error(
 /// Runs `monitor` over the used samples of `flight`, restarting it at each segment (gaps longer
 /// than `gap_s`), and calls `each(row, diagnosis, monitor)` after every step. Returns the segment
 /// counter.
-pub fn replay(
+pub(crate) fn replay(
     monitor: &mut Monitor<'_>,
     flight: &crate::data::Flight,
     gap_s: f64,

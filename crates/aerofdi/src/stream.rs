@@ -9,9 +9,10 @@
 //! only in the flight phase they were fitted on) and are reported as `"used": false`; the flight
 //! phase keys (`min_duration_s`, `bridge_gaps_s`) need later rows and apply to logs read whole,
 //! not to a CSV stream. Missing or non-finite values are given to the monitor, which skips the
-//! sample without touching its state (`"skipped": true`). A gap of more than
-//! `[data] segment_gap_s` between used rows starts a new segment. Times must increase: a row whose
-//! time is not after the previous row's is an error naming it.
+//! sample without touching its state (`"skipped": true`). The per-row rules (times must
+//! increase, a gap of more than `[data] segment_gap_s` between used rows starts a new segment,
+//! the trigger, the detection time) are the session's ([`aerofdi_core::Session`]); a row it
+//! refuses is an error naming the row.
 //!
 //! The bank starts at a detection (or, with a trigger time, at the first used row at or after
 //! it: the paper's ideal detection); declarations and clears are reported as they happen.

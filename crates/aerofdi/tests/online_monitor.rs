@@ -1,5 +1,6 @@
 //! The online pieces of the std library: cross-validation folds that never see their test flight,
-//! the streaming monitor reading columns exactly as `fit` does, and the bad inputs of both.
+//! the streaming monitor reading columns exactly as `fit` does, the stream and the owned monitor
+//! as thin adapters of the core's session, and the bad inputs of both.
 
 mod common;
 
@@ -274,4 +275,120 @@ fn the_stream_refuses_times_out_of_order_and_a_trigger_past_the_end() {
         "{err:?}"
     );
     assert!(run(csv(&ok, &columns), Some(1.0)).is_ok());
+}
+
+#[test]
+fn the_stream_and_the_owned_monitor_give_the_events_of_the_session_fed_directly() {
+    use aerofdi::bridge::ModelBuffers;
+    use aerofdi::owned_monitor::OwnedMonitor;
+
+    let model = aerofdi::fit(
+        &config(CONFIG),
+        &[flight(2000, 5, 0.05)],
+        &[flight(1500, 6, 0.05)],
+    )
+    .unwrap();
+    // Faults on `a` and then `c`, and a gap longer than `segment_gap_s` between them.
+    let mut f = flight(1200, 9, 0.05);
+    let gap = model.config.data.segment_gap_s + 3.0;
+    for k in 0..f.rows() {
+        if (200..450).contains(&k) {
+            f.x[k * 3] += 0.6;
+        }
+        if (700..1000).contains(&k) {
+            f.x[k * 3 + 2] += 1.0;
+        }
+        if k >= 600 {
+            f.time[k] += gap;
+        }
+    }
+    let columns = [("a", 1.0), ("b", 1.0), ("c", 1.0), ("u", 1.0), ("v", 1.0)];
+    let data = csv(&f, &columns);
+    // The stream reads the CSV's printed numbers: the session and the owned monitor read the
+    // same rows back.
+    let read = {
+        let file = tempfile::Builder::new().suffix(".csv").tempfile().unwrap();
+        std::fs::write(file.path(), &data).unwrap();
+        aerofdi::data::read_flight(file.path(), &model.config).unwrap()
+    };
+    for (method, trigger_at) in [(Method::RbeTr, None), (Method::MahaPr, Some(30.0))] {
+        // The session, fed directly: (time, kind, sensor, detected_at).
+        let buffers = ModelBuffers::new(&model);
+        let mut storage = buffers.monitor_storage();
+        let mut session = buffers
+            .session(method, trigger_at, true, &mut storage, Path::new("m.json"))
+            .unwrap();
+        let mut direct = Vec::new();
+        for k in 0..read.rows() {
+            let step = session
+                .step(read.time[k], read.x_row(k), read.u_row(k))
+                .unwrap();
+            let (t, e) = (step.time, step.diagnosis.events);
+            if e.detected {
+                direct.push((t, "detected", None, None));
+            }
+            if let Some(d) = e.declared {
+                direct.push((t, "declared", Some(d.sensor), step.detected_at));
+            }
+            if let Some(s) = e.cleared {
+                direct.push((t, "cleared", Some(s), None));
+            }
+        }
+        assert!(
+            direct.iter().filter(|e| e.1 == "declared").count() >= 2,
+            "{direct:?}"
+        );
+        assert_eq!(session.segments().count, 2);
+
+        let mut owned = OwnedMonitor::new(&model, Path::new("m.json"), method, trigger_at).unwrap();
+        let events: Vec<_> = owned
+            .run(&read)
+            .unwrap()
+            .into_iter()
+            .map(|e| (e.time, e.kind.as_str(), e.sensor, e.detected_at))
+            .collect();
+        assert_eq!(events, direct, "{method}");
+        assert_eq!(owned.segments(), 2);
+        assert!(owned.run(&read).is_err(), "times must increase");
+
+        let mut out = Vec::new();
+        let settings = StreamSettings {
+            method,
+            trigger_at,
+            output: Output::JsonLines,
+        };
+        let summary = monitor_csv(
+            &model,
+            Path::new("m.json"),
+            settings,
+            data.as_slice(),
+            &mut out,
+            Path::new("f.csv"),
+        )
+        .unwrap();
+        let sensor = |name: &str| model.sensors.iter().position(|s| s.name == name);
+        let mut streamed = Vec::new();
+        for line in String::from_utf8(out).unwrap().lines() {
+            let v: serde_json::Value = serde_json::from_str(line).unwrap();
+            let t = v["time"].as_f64().unwrap();
+            for e in v["events"].as_array().unwrap() {
+                let kind = e["kind"].as_str().unwrap().to_string();
+                let s = e["sensor"].as_str().and_then(sensor);
+                // The JSON lines do not carry the detection time: the summary's declarations do.
+                let at = summary
+                    .declarations
+                    .iter()
+                    .find(|d| kind == "declared" && d.time == t)
+                    .map(|d| d.detected_at);
+                streamed.push((t, kind, s, at));
+            }
+        }
+        let direct: Vec<_> = direct
+            .into_iter()
+            .map(|(t, kind, s, at)| (t, kind.to_string(), s, at))
+            .collect();
+        assert_eq!(streamed, direct, "{method}");
+        assert_eq!(summary.segments, 2);
+        assert_eq!(summary.rows, f.rows());
+    }
 }

@@ -11,7 +11,7 @@ use plotters::prelude::*;
 
 use super::findings::NO_MODEL_RMSE;
 use super::{esc, figures, file_stem, inline};
-use crate::bridge::{ModelBuffers, core_error};
+use crate::bridge::ModelBuffers;
 use crate::data::Flight;
 use crate::error::{Error, FigureErrorKind, Result};
 use crate::model::{ModelFile, SizeRule};
@@ -53,26 +53,16 @@ impl ResidualStats {
 /// Per sensor (model order), the fault-free residuals `σ_i r_i` of the used, finite samples of
 /// `flights`, in the sensor's unit.
 pub fn residuals(model: &ModelFile, flights: &[Flight]) -> Result<Vec<ResidualStats>> {
-    let (n, m) = (model.n_x(), model.n_u());
     let buffers = ModelBuffers::new(model);
-    let mut storage = buffers.model_storage();
-    let core = buffers.prepare(&mut storage)?;
-    let mut frame_buf = vec![0.0; aerofdi_core::Frame::len(n, m)];
-    let mut frame = aerofdi_core::Frame::new(n, m, &mut frame_buf).map_err(core_error)?;
-    let mut values: Vec<Vec<f64>> = vec![Vec::new(); n];
+    let mut values: Vec<Vec<f64>> = vec![Vec::new(); model.n_x()];
     for f in flights {
         model.check_flight(f)?;
-        for k in f.used_indices() {
-            let valid = core
-                .load(&mut frame, f.x_row(k), f.u_row(k))
-                .map_err(core_error)?;
-            if valid != aerofdi_core::Validity::Finite {
-                continue;
-            }
+        buffers.each_frame(f, |_, frame, _| {
             for (i, (v, r)) in values.iter_mut().zip(frame.residual()).enumerate() {
                 v.push(model.sensors[i].std * r);
             }
-        }
+            Ok(())
+        })?;
     }
     Ok(values.into_iter().map(ResidualStats::new).collect())
 }
