@@ -1,13 +1,15 @@
 //! The bridge from a [`ModelFile`] to the `no_std` core: flat buffers the core borrows, and the
-//! monitor settings the model records.
+//! monitor settings the model records. [`ModelBuffers`] is the one place that builds the core's
+//! monitors and sessions; public are it and [`core_error`], the rest is the crate's.
 
 use aerofdi_core::{
-    Activation, Calibration, DetectorConfig, Method, ModelView, Monitor, MonitorConfig, Statistic,
+    Activation, Calibration, DetectorConfig, Frame, Method, ModelView, Monitor, MonitorConfig,
+    PreparedModel, Session, SessionConfig, Statistic, Validity,
 };
 
 use crate::config::{DetectionConfig, DetectionStatistic};
 
-use crate::error::{Error, Result};
+use crate::error::{DataErrorKind, Error, Result};
 use crate::model::ModelFile;
 
 /// A model's matrices as the row-major slices [`ModelView`] borrows.
@@ -31,11 +33,13 @@ pub struct ModelBuffers {
     alpha: f64,
     belief_threshold: f64,
     timing: Timing,
+    /// `[data] segment_gap_s`.
+    segment_gap_s: f64,
 }
 
 /// The detection settings of `[detection]` in the core's units: sample weights and counts.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Timing {
+pub(crate) struct Timing {
     pub statistic: Statistic,
     /// `λ_d = min(1, Ts / average_s)`.
     pub average: f64,
@@ -51,7 +55,7 @@ pub struct Timing {
 
 impl Timing {
     /// The core's view of `settings` at `sample_time` seconds per sample.
-    pub fn new(settings: &DetectionConfig, sample_time: f64) -> Timing {
+    pub(crate) fn new(settings: &DetectionConfig, sample_time: f64) -> Timing {
         // Saturating float-to-int conversions: a huge time means "never".
         let samples = |seconds: f64| (seconds / sample_time).round() as u32;
         Timing {
@@ -103,6 +107,7 @@ impl ModelBuffers {
             alpha: model.bayes.alpha_distance,
             belief_threshold: model.bayes.threshold,
             timing: Timing::new(&model.config.detection, model.sample_time),
+            segment_gap_s: model.config.data.segment_gap_s,
         }
     }
 
@@ -168,13 +173,52 @@ impl ModelBuffers {
     /// directions, the calibration and the monitor settings) by building a monitor.
     pub fn check_with_core(&self) -> std::result::Result<(), aerofdi_core::Error> {
         let mut storage = self.monitor_storage();
-        Monitor::new(
-            &self.view(),
-            &self.calibration(),
-            self.monitor_config(Method::RbeTr, Activation::Detector),
-            &mut storage,
-        )
-        .map(|_| ())
+        self.new_monitor(Method::RbeTr, Activation::Detector, true, &mut storage)
+            .map(|_| ())
+    }
+
+    /// The one place the std crate builds a core monitor.
+    fn new_monitor<'s>(
+        &self,
+        method: Method,
+        activation: Activation,
+        all_isolations: bool,
+        storage: &'s mut [f64],
+    ) -> std::result::Result<Monitor<'s>, aerofdi_core::Error> {
+        let config = MonitorConfig {
+            all_isolations,
+            ..self.monitor_config(method, activation)
+        };
+        Monitor::new(&self.view(), &self.calibration(), config, storage)
+    }
+
+    /// A monitoring session of the model for `method` in `storage` (from
+    /// [`ModelBuffers::monitor_storage`]): segments at the model's `[data] segment_gap_s`; with
+    /// `trigger_at`, the bank starts at the first used row at or after it
+    /// ([`Activation::External`]), else at the detector's alarms. `all_isolations` as in
+    /// [`MonitorConfig::all_isolations`]. `model_path` names the model in core errors.
+    pub fn session<'s>(
+        &self,
+        method: Method,
+        trigger_at: Option<f64>,
+        all_isolations: bool,
+        storage: &'s mut [f64],
+        model_path: &std::path::Path,
+    ) -> Result<Session<'s>> {
+        let activation = match trigger_at {
+            Some(_) => Activation::External,
+            None => Activation::Detector,
+        };
+        let config = MonitorConfig {
+            all_isolations,
+            ..self.monitor_config(method, activation)
+        };
+        let rules = SessionConfig {
+            segment_gap_s: self.segment_gap_s,
+            trigger_at,
+        };
+        Session::new(&self.view(), &self.calibration(), config, rules, storage)
+            .map_err(core_error_in(model_path))
     }
 
     /// A buffer of the length a [`Monitor`] of this model needs.
@@ -192,6 +236,29 @@ impl ModelBuffers {
         aerofdi_core::PreparedModel::new(&self.view(), storage).map_err(core_error)
     }
 
+    /// Loads every used row of `flight` into the prepared model (z-scores, `r`, `ρ`: eq 44, 6,
+    /// 25) and calls `each(row, frame, model)` for the rows whose values are finite (the others
+    /// are skipped, as the monitor skips them).
+    pub fn each_frame(
+        &self,
+        flight: &crate::data::Flight,
+        mut each: impl FnMut(usize, &Frame<'_>, &PreparedModel<'_>) -> Result<()>,
+    ) -> Result<()> {
+        let mut storage = self.model_storage();
+        let core = self.prepare(&mut storage)?;
+        let mut frame_buf = vec![0.0; Frame::len(self.n, self.m)];
+        let mut frame = Frame::new(self.n, self.m, &mut frame_buf).map_err(core_error)?;
+        for k in flight.used_indices() {
+            let valid = core
+                .load(&mut frame, flight.x_row(k), flight.u_row(k))
+                .map_err(core_error)?;
+            if valid == Validity::Finite {
+                each(k, &frame, &core)?;
+            }
+        }
+        Ok(())
+    }
+
     /// A monitor in `storage` (from [`ModelBuffers::monitor_storage`]).
     pub fn monitor<'s>(
         &self,
@@ -199,19 +266,14 @@ impl ModelBuffers {
         activation: Activation,
         storage: &'s mut [f64],
     ) -> Result<Monitor<'s>> {
-        Monitor::new(
-            &self.view(),
-            &self.calibration(),
-            self.monitor_config(method, activation),
-            storage,
-        )
-        .map_err(core_error)
+        self.new_monitor(method, activation, true, storage)
+            .map_err(core_error)
     }
 }
 
 /// A core error on a model that passed [`ModelFile::check`] means the model file is inconsistent
 /// (e.g. W_t does not whiten S_r); `path` names the model file.
-pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
+pub(crate) fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> Error + '_ {
     move |source| Error::Core {
         path: path.to_path_buf(),
         source,
@@ -221,53 +283,41 @@ pub fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Error) -> 
 /// [`core_error_in`] for a model in memory, whose every path was checked when it was read or
 /// fitted: a failure here is a programming error, reported as such rather than a panic.
 pub fn core_error(e: aerofdi_core::Error) -> Error {
-    core_error_in("<model in memory>".as_ref())(e)
+    core_error_in(MODEL_IN_MEMORY.as_ref())(e)
 }
 
-/// Tells, sample by sample, where a new segment of data begins: after a gap between used
-/// samples longer than `[data] segment_gap_s`, where the monitor's bias tracker, averages and
-/// detector restart ([`Monitor::new_segment`]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Segments {
-    gap_s: f64,
-    last: Option<f64>,
-    /// Segments begun so far.
-    pub count: usize,
-    /// Seconds spent in gaps between segments.
-    pub gap_seconds: f64,
-}
+/// How errors name a model in memory (see [`core_error`]).
+pub(crate) const MODEL_IN_MEMORY: &str = "<model in memory>";
 
-impl Segments {
-    /// Segments split at gaps longer than `gap_s` seconds.
-    pub fn new(gap_s: f64) -> Segments {
-        Segments {
-            gap_s,
-            last: None,
-            count: 0,
-            gap_seconds: 0.0,
+/// Where a new segment of data begins (after a gap between used samples longer than `[data]
+/// segment_gap_s`): the core's rule, shared with its [`Session`].
+pub(crate) use aerofdi_core::Segments;
+
+/// A row the core's [`Session`] refused, as the error users see: a time error names the time
+/// (and the previous row's) at `data` (a flight, or the model for the owned monitor), any other
+/// refusal is a core error on the model at `model_path`.
+pub(crate) fn row_error(
+    e: aerofdi_core::Error,
+    time: f64,
+    previous: Option<f64>,
+    data: &std::path::Path,
+    model_path: &std::path::Path,
+) -> Error {
+    match (e, previous) {
+        (aerofdi_core::Error::TimeNotFinite, _) => {
+            Error::data(data, DataErrorKind::RowTimeNotFinite { time })
         }
-    }
-
-    /// Whether the used sample at `time` begins a new segment (the first one does).
-    pub fn starts(&mut self, time: f64) -> bool {
-        let new = match self.last {
-            None => true,
-            Some(last) if time - last > self.gap_s => {
-                self.gap_seconds += time - last;
-                true
-            }
-            Some(_) => false,
-        };
-        self.last = Some(time);
-        self.count += usize::from(new);
-        new
+        (aerofdi_core::Error::TimeNotAfter, Some(previous)) => {
+            Error::data(data, DataErrorKind::RowTimeNotAfter { time, previous })
+        }
+        (source, _) => core_error_in(model_path)(source),
     }
 }
 
 /// Runs `monitor` over the used samples of `flight`, restarting it at each segment (gaps longer
 /// than `gap_s`), and calls `each(row, diagnosis, monitor)` after every step. Returns the segment
 /// counter.
-pub fn replay(
+pub(crate) fn replay(
     monitor: &mut Monitor<'_>,
     flight: &crate::data::Flight,
     gap_s: f64,

@@ -40,6 +40,7 @@ pub mod write;
 use std::path::{Path, PathBuf};
 
 pub use self::csv::Header;
+pub(crate) use self::csv::PlanRows;
 pub(crate) use self::error::DataMessage;
 pub use self::error::{DataErrorKind, FaultSpecError, FlightShape, MissingCell};
 pub use self::flight::Flight;
