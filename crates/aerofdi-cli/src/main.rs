@@ -2,6 +2,7 @@
 
 mod cmd;
 mod console;
+mod features;
 
 use std::io::Write as _;
 
@@ -48,7 +49,8 @@ fn main() -> anyhow::Result<()> {
     match run(Cli::parse()) {
         // A closed stdout (e.g. `aerofdi monitor … | head`) ends the program quietly.
         Err(e) if is_broken_pipe(&e) => Ok(()),
-        other => other,
+        Err(e) => Err(features::explain(e)),
+        ok => ok,
     }
 }
 

@@ -6,7 +6,7 @@
 //! Time is the benchmark thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), not wall time: the
 //! machines this runs on are shared, and wall time would also count other processes' turns.
 
-#[path = "../tests/common/mod.rs"]
+#[path = "../tests/core_tests/common/mod.rs"]
 mod common;
 
 use std::hint::black_box;

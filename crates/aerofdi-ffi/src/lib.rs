@@ -14,7 +14,7 @@
 //! `segment_gap_s` starts a new segment, times must increase, a non-finite value skips the
 //! sample without changing the state, and the event says when the detection that led to a
 //! declaration happened. The header `include/aerofdi.h` is generated from this file by cbindgen
-//! (`tests/header.rs` checks it is current).
+//! (`tests/ffi/header.rs` checks it is current).
 
 use core::ffi::{CStr, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -219,7 +219,7 @@ impl Flight {
 /// way, at three to four times the validation RMSE of the sensor's static linear model
 /// (least squares on all other sensors and inputs, five 28-minute training flights of
 /// seed 1 and a held-out validation flight: the regression of
-/// `tests/predictability.rs`, which prints these RMSEs), in every case well above the
+/// `tests/sim/predictability.rs`, which prints these RMSEs), in every case well above the
 /// sensor's noise and bias. The heading has no static linear model (its error exceeds
 /// its spread: ψ integrates the yaw rate), so its bound is a gross heading error.
 const MAX_FAULT: [f64; 14] = [

@@ -103,6 +103,9 @@ impl CampaignArgs {
 }
 
 pub fn run(args: Args) -> anyhow::Result<()> {
+    if args.png {
+        crate::features::require_png()?;
+    }
     let model = aerofdi::ModelFile::read(&args.model)?;
     let settings = args.campaign.settings()?;
     let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
@@ -134,6 +137,7 @@ pub fn run(args: Args) -> anyhow::Result<()> {
     let files =
         aerofdi::report::html::write_report_with(&evaluation, &model, staged.path(), options)
             .map_err(|e| staged.relocate(e))?;
+    hold_before_commit();
     staged.commit()?;
     let report_s = reporting.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -214,4 +218,16 @@ pub fn print_endtoend(evaluation: &aerofdi::evaluate::Evaluation) -> anyhow::Res
         )?;
     }
     Ok(())
+}
+
+/// Test-only: with `AEROFDI_TEST_HOLD_OUTPUT=FILE` in the environment, the report stays written
+/// but uncommitted in its staged folder until `FILE` exists, so that the Ctrl-C test
+/// (crates/aerofdi-cli/tests/cli/cli.rs) interrupts a run in this window however fast the machine
+/// is, instead of relying on a run being slow. Unset, it is one environment lookup.
+fn hold_before_commit() {
+    if let Some(release) = std::env::var_os("AEROFDI_TEST_HOLD_OUTPUT") {
+        while !Path::new(&release).exists() {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
 }

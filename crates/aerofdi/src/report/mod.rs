@@ -11,6 +11,10 @@ pub mod html;
 pub mod png;
 mod summary_table;
 
+/// Whether this build writes PNG figures (the cargo feature `png`), for a caller that refuses
+/// `--png` before the campaigns rather than after.
+pub const PNG_SUPPORT: bool = cfg!(feature = "png");
+
 use std::fmt::Write;
 
 use crate::model::{ModelFile, SizeRule};

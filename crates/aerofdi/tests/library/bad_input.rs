@@ -1,7 +1,7 @@
 //! What the library does with bad input: time axes, gaps and segments, absurd values, damaged
 //! logs, awkward CSV files. Each test is named after the behaviour it checks.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 
@@ -444,7 +444,7 @@ fn a_grid_far_denser_than_the_samples_is_refused() {
 fn a_parquet_footer_with_a_negative_offset_is_an_error_not_a_panic() {
     // Found by the `parquet` fuzz target (kept as one of its seeds): the parquet crate asserts
     // on a negative column offset.
-    let bytes = include_bytes!("../../../fuzz/seeds/parquet/negative_offset.parquet");
+    let bytes = include_bytes!("../../../../fuzz/seeds/parquet/negative_offset.parquet");
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "neg.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
@@ -457,7 +457,7 @@ fn a_parquet_page_that_overflows_the_decoder_is_an_error_not_a_panic() {
     // Found by the `parquet` fuzz target (kept as one of its seeds): a run-length header in a
     // data page makes the parquet crate shift left with overflow (a panic where overflow checks
     // are on, as in tests and fuzzing); the reader's guard names the file instead.
-    let bytes = include_bytes!("../../../fuzz/seeds/parquet/rle_shift_overflow.parquet");
+    let bytes = include_bytes!("../../../../fuzz/seeds/parquet/rle_shift_overflow.parquet");
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "rle.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
@@ -477,7 +477,7 @@ fn a_parquet_page_that_declares_gigabytes_is_an_error_before_any_allocation() {
     // Found by the `parquet` fuzz target (kept as one of its seeds): a 747-byte file whose data
     // page declares 1.7 GB uncompressed in a 12-byte varint (the parquet crate wraps its bits
     // around) and allocated that before Snappy failed. The page headers are checked first.
-    let bytes = include_bytes!("../../../fuzz/seeds/parquet/declared_page_size.parquet");
+    let bytes = include_bytes!("../../../../fuzz/seeds/parquet/declared_page_size.parquet");
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "big.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");
@@ -502,7 +502,7 @@ fn a_parquet_page_that_declares_gigabytes_is_an_error_before_any_allocation() {
 fn a_parquet_column_shorter_than_the_time_column_is_an_error_not_a_panic() {
     // Found by the `parquet` fuzz target (kept as one of its seeds): a column chunk with fewer
     // values than the time column's made the assembly of the rows index past its end.
-    let bytes = include_bytes!("../../../fuzz/seeds/parquet/column_shorter_than_time.parquet");
+    let bytes = include_bytes!("../../../../fuzz/seeds/parquet/column_shorter_than_time.parquet");
     let dir = tempfile::tempdir().unwrap();
     let path = file(dir.path(), "short.parquet", bytes);
     let text = CONFIG.replace("time_column = \"t\"", "time_column = \"time_s\"");

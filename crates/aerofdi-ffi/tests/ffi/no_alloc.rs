@@ -2,7 +2,7 @@
 //! skipped samples and segments, refused calls, reset. A counting global allocator counts the
 //! allocations of this test's thread.
 
-mod common;
+use crate::common;
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;

@@ -1,5 +1,5 @@
 //! The committed C header is what cbindgen makes of `src/lib.rs` now. After changing the ABI,
-//! `AEROFDI_UPDATE_HEADER=1 cargo test -p aerofdi-ffi --test header` rewrites it.
+//! `AEROFDI_UPDATE_HEADER=1 cargo test -p aerofdi-ffi --test ffi header` rewrites it.
 
 use std::path::Path;
 
@@ -23,7 +23,7 @@ fn the_committed_header_is_current() {
     assert!(
         committed == generated,
         "{} is not what cbindgen makes of src/lib.rs: run `AEROFDI_UPDATE_HEADER=1 cargo test \
-         -p aerofdi-ffi --test header` and commit it. Generated:\n{}",
+         -p aerofdi-ffi --test ffi header` and commit it. Generated:\n{}",
         path.display(),
         String::from_utf8_lossy(&generated)
     );

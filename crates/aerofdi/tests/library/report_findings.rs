@@ -1,7 +1,7 @@
 //! The report's statements against the results they are computed from, on synthetic flights: the
 //! summary table, the paper's findings, the sensors that need attention and the fit report.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! Residuals and the four isolators on random well-conditioned models, checked against direct
 //! evaluations of the paper's equations.
 
-mod common;
+use crate::common;
 
 use aerofdi_core::{Frame, Isolation, Method, ModelView, PreparedModel, Validity};
 use common::{TestModel, direct_maha_pr, random_model};

@@ -1,7 +1,7 @@
 //! `fit` on the real Citation II flights in ../shared: identities of the fitted model and the
 //! consistency of what the model file records.
 
-mod common;
+use crate::common;
 
 use aerofdi::data::read_flight;
 use nalgebra::DMatrix;

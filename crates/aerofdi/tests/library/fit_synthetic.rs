@@ -1,6 +1,6 @@
 //! `fit` on synthetic flights with a known linear structure, and its input errors.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -1,7 +1,7 @@
 //! The online pieces of the std library: cross-validation folds that never see their test flight,
 //! the streaming monitor reading columns exactly as `fit` does, and the bad inputs of both.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! bias tracker (a running mean, frozen while alarmed), reconstruction and clearing of declared
 //! faults with a second fault declared after a first, state copies and `step_residual`.
 
-mod common;
+use crate::common;
 
 use aerofdi_core::{
     Activation, Calibration, DetectorConfig, Diagnosis, Method, Monitor, MonitorConfig, Statistic,

@@ -1,7 +1,7 @@
 //! No panics and no poisoned state on arbitrary inputs: garbage models are rejected with an
 //! error, and arbitrary raw samples (NaN, ±∞, huge, subnormal) go through `Monitor::step`.
 
-mod common;
+use crate::common;
 
 use aerofdi_core::{
     BELIEF_FLOOR, Calibration, DetectorConfig, Frame, Method, ModelView, Monitor, MonitorConfig,

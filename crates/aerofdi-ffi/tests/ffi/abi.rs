@@ -1,7 +1,7 @@
 //! The C ABI called as C calls it: every status code, the events of a fault that comes and goes,
 //! segments, skipped samples, and the same decisions as the core's own monitor.
 
-mod common;
+use crate::common;
 
 use std::ptr::{null, null_mut};
 

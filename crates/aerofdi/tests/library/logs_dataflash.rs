@@ -1,6 +1,6 @@
 //! ArduPilot DataFlash logs built here with the FMT mechanism, read back; corrupted ones error.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

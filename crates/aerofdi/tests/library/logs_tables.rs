@@ -1,7 +1,7 @@
 //! Tables (CSV, Parquet) and conversion: the same flight in either format gives the same model;
 //! missing samples of a resampled log are excluded from fitting and counted.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

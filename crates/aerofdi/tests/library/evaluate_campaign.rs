@@ -1,7 +1,7 @@
 //! The campaigns against independent per-sample computations with the core, on synthetic flights
 //! (and on the Citation flights when they are present).
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

@@ -1,6 +1,6 @@
 //! PX4 ULog reading on the real sample logs in ../shared/data/ulog, checked against pyulog.
 
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

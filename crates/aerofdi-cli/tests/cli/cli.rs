@@ -569,22 +569,23 @@ fn ctrl_c_exits_130_and_leaves_the_previous_result_and_no_temporaries() {
     let first = aerofdi(d, &args("r").iter().map(String::as_str).collect::<Vec<_>>());
     assert!(first.status.success(), "{}", text(&first.stderr));
     let before = std::fs::read(d.join("r/report.html")).unwrap();
-    // A long run (many amplitudes and onsets), interrupted once its temporary folder exists.
-    let mut long = args("r");
-    long[8] = "50".into();
-    long[10] = "40".into();
-    long.pop();
+    // A run held, its report written into the staged folder, until `release` exists (the CLI's
+    // test-only hook in src/cmd/evaluate.rs), and interrupted once its temporary folder exists:
+    // the signal lands in that window however fast the machine is.
+    let release = d.join("release");
     let mut child = Command::new(env!("CARGO_BIN_EXE_aerofdi"))
         .current_dir(d)
-        .args(&long)
+        .args(&args("r"))
+        .env("AEROFDI_TEST_HOLD_OUTPUT", &release)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
     let started = std::time::Instant::now();
     while temporaries(d).is_empty() {
+        // A bound on a hang, not on the run's speed.
         assert!(
-            started.elapsed().as_secs() < 120,
+            started.elapsed().as_secs() < 300,
             "no temporary folder appeared"
         );
         if child.try_wait().unwrap().is_some() {
@@ -597,6 +598,13 @@ fn ctrl_c_exits_130_and_leaves_the_previous_result_and_no_temporaries() {
         .status()
         .unwrap();
     assert!(status.success());
+    // Should the signal not end it, the held run is released after a while and ends with 0,
+    // which fails below rather than hanging the test.
+    let interrupted = std::time::Instant::now();
+    while child.try_wait().unwrap().is_none() && interrupted.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+    std::fs::write(&release, "").unwrap();
     let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.code(), Some(130), "{}", text(&out.stderr));
     assert!(temporaries(d).is_empty(), "{:?}", temporaries(d));

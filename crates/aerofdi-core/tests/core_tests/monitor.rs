@@ -1,7 +1,7 @@
 //! The online monitor end to end: calibration through the per-sample API, detection,
 //! activation, declaration, skipped samples, trigger and reset.
 
-mod common;
+use crate::common;
 
 use aerofdi_core::{
     Activation, Calibration, DetectorConfig, Frame, Method, Monitor, MonitorConfig, PreparedModel,

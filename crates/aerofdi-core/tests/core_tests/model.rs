@@ -1,6 +1,6 @@
 //! Model validation: every rejection has its error, and a valid model is accepted.
 
-mod common;
+use crate::common;
 
 use aerofdi_core::{Error, Frame, Method, Monitor, PreparedModel, Storage};
 use common::{TestModel, random_model};

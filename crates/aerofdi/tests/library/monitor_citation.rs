@@ -1,7 +1,7 @@
 //! The online scheme on a real Citation flight: a +2 deg step on the angle-of-attack vane,
 //! injected half-way into the flight the model was not fitted on.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -1,0 +1,6 @@
+//! The integration tests of `aerofdi-sim`, one module per file, in one test binary: each
+//! integration-test binary links the whole crate and its dependencies, so one binary
+//! links once instead of once per file (issue O).
+
+mod dataset;
+mod predictability;
