@@ -50,31 +50,35 @@ unset CARGO_TARGET_DIR CARGO_BUILD_TARGET_DIR RUSTC_WRAPPER CARGO_BUILD_RUSTC_WR
 
 machine="$(nproc) CPUs, $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')"
 load() { cut -d' ' -f1-3 /proc/loadavg; }
-# `timed LABEL COMMAND...`: runs COMMAND, its output in $tmp/LABEL.log, and prints its wall time.
+# `timed LABEL COMMAND...`: runs COMMAND, its output in $tmp/LABEL.log, and prints its wall time
+# and CPU time (user + system of everything it ran): on a shared machine the wall time depends on
+# the other jobs, the CPU time much less (wall >= CPU / cores).
 timed() {
-  local label="$1" started status log
+  local label="$1" status log
   shift
   log="$tmp/$(echo "$label" | tr -c 'A-Za-z0-9\n' '_').log"
-  started=$(date +%s)
   set +e
-  "$@" >"$log" 2>&1
+  { time "$@" >"$log" 2>&1; } 2>"$log.time"
   status=$?
   set -e
-  local s=$(($(date +%s) - started))
-  printf '%-32s %3d min %02d s  (exit %d, load at the end %s)\n' "$label" $((s / 60)) $((s % 60)) \
-    "$status" "$(load)"
+  read -r real user sys <"$log.time"
+  local s=${real%.*} cpu
+  cpu=$(awk -v u="$user" -v s="$sys" 'BEGIN {printf "%d", u + s}')
+  printf '%-32s %3d min %02d s wall, %3d min %02d s CPU  (exit %d; load at the end %s)\n' \
+    "$label" $((s / 60)) $((s % 60)) $((cpu / 60)) $((cpu % 60)) "$status" "$(load)"
   if ((status != 0)); then
     tail -n 30 "$log" >&2
   fi
   return "$status"
 }
+TIMEFORMAT='%R %U %S'
 
 failed=0
 echo "fresh clone of $commit in $clone"
 echo "machine: $machine; load before: $(load); $(date -u '+%d %b %Y %H:%M UTC')"
 echo "rustc: $(rustc --version)"
 if $ci; then
-  CI=true timed "CI=true bash .ci/run" bash .ci/run || failed=1
+  timed "CI=true bash .ci/run" env CI=true bash .ci/run || failed=1
   grep '^ci: ' "$tmp"/CI_true_bash__ci_run.log || true
 else
   timed "cargo run --release -- demo" cargo run --release -- demo || failed=1
