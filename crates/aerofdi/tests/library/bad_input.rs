@@ -1,8 +1,6 @@
 //! What the library does with bad input: time axes, gaps and segments, absurd values, damaged
 //! logs, awkward CSV files. Each test is named after the behaviour it checks.
 
-use crate::common;
-
 use std::path::{Path, PathBuf};
 
 use aerofdi::error::{Allowed, ConfigErrorKind, DataErrorKind, Row};
