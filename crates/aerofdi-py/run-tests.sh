@@ -36,7 +36,8 @@ else
   echo "run-tests.sh: reusing the venv $venv (same requirements, $maturin and interpreter)"
 fi
 started=$(date +%s)
-CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target}" \
+# Without build isolation, maturin's PEP 517 hooks run the `maturin` command: the venv's.
+PATH="$venv/bin:$PATH" CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target}" \
   MATURIN_PEP517_ARGS="--profile $profile" \
   "${pip[@]}" install --no-build-isolation --force-reinstall --no-deps "$here"
 # The package's own dependencies (pyproject.toml) are met by the venv: checked, not assumed.
