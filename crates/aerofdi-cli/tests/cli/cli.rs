@@ -575,7 +575,7 @@ fn ctrl_c_exits_130_and_leaves_the_previous_result_and_no_temporaries() {
     let release = d.join("release");
     let mut child = Command::new(env!("CARGO_BIN_EXE_aerofdi"))
         .current_dir(d)
-        .args(&args("r"))
+        .args(args("r"))
         .env("AEROFDI_TEST_HOLD_OUTPUT", &release)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::piped())
