@@ -65,12 +65,10 @@ mod tests {
 
     #[test]
     fn png_is_refused_exactly_when_the_library_has_no_png_support() {
-        match require_png() {
-            Ok(()) => assert!(aerofdi::report::PNG_SUPPORT),
-            Err(e) => {
-                assert!(!aerofdi::report::PNG_SUPPORT);
-                assert!(e.to_string().contains("--features png"), "{e}");
-            }
+        let png = require_png();
+        assert_eq!(png.is_ok(), aerofdi::report::PNG_SUPPORT);
+        if let Err(e) = png {
+            assert!(e.to_string().contains("--features png"), "{e}");
         }
     }
 }
