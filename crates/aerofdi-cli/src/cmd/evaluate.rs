@@ -164,6 +164,9 @@ pub fn print_summary(evaluation: &aerofdi::evaluate::Evaluation) -> anyhow::Resu
 
 /// Runs the campaigns and writes the report; prints nothing.
 pub fn evaluate(args: Args) -> anyhow::Result<Evaluated> {
+    if args.png {
+        crate::features::require_png()?;
+    }
     let model = aerofdi::ModelFile::read(&args.model)?;
     let settings = args.campaign.settings()?;
     let inputs: Vec<&Path> = args.flights.iter().map(PathBuf::as_path).collect();
@@ -195,6 +198,7 @@ pub fn evaluate(args: Args) -> anyhow::Result<Evaluated> {
     let files =
         aerofdi::report::html::write_report_with(&evaluation, &model, staged.path(), options)
             .map_err(|e| staged.relocate(e))?;
+    hold_before_commit();
     staged.commit()?;
     let report_s = reporting.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -209,4 +213,16 @@ pub fn evaluate(args: Args) -> anyhow::Result<Evaluated> {
         report_s,
         total_s,
     })
+}
+
+/// Test-only: with `AEROFDI_TEST_HOLD_OUTPUT=FILE` in the environment, the report stays written
+/// but uncommitted in its staged folder until `FILE` exists, so that the Ctrl-C test
+/// (crates/aerofdi-cli/tests/cli/cli.rs) interrupts a run in this window however fast the machine
+/// is, instead of relying on a run being slow. Unset, it is one environment lookup.
+fn hold_before_commit() {
+    if let Some(release) = std::env::var_os("AEROFDI_TEST_HOLD_OUTPUT") {
+        while !Path::new(&release).exists() {
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+    }
 }

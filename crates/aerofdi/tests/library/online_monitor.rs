@@ -2,7 +2,7 @@
 //! the streaming monitor reading columns exactly as `fit` does, the stream and the owned monitor
 //! as thin adapters of the core's session, and the bad inputs of both.
 
-mod common;
+use crate::common;
 
 use std::path::Path;
 

@@ -4,7 +4,7 @@
 //! session's per-row rules: segments at gaps, refused rows, non-finite rows, the trigger and the
 //! detection time.
 
-mod common;
+use crate::common;
 
 use aerofdi_core::{
     Activation, Calibration, DetectorConfig, Diagnosis, Error, Method, Monitor, MonitorConfig,
