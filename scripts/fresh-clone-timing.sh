@@ -3,7 +3,7 @@
 # empty target folder, the crates from cargo's cache or the registry), then the README's two
 # commands, `cargo run --release -- demo` and `cargo test --workspace --locked`; with `--ci`, the
 # whole `CI=true bash .ci/run` in another fresh clone instead. Prints each time, the machine
-# (CPUs, model) and its load before and after, in the form the README's "Timings" quotes.
+# (CPUs, model) and its load before and after, in the form docs/development.md's "Timings" quotes.
 #
 #     scripts/fresh-clone-timing.sh [--ci] [--keep] [BRANCH_OR_COMMIT]
 #

@@ -47,7 +47,7 @@ cd "$here/tests"
 # The fleet tests start a Dask cluster of worker processes: in a pytest process of their own
 # and bounded in time, so that a stalled cluster fails instead of hanging CI. They once stalled
 # after the API tests in the same process; that did not happen again in three runs of both files
-# in one process (16 Dec 2026, 90-150 s each, see the README's Python section), and no cause was
+# in one process (16 Dec 2026, 90-150 s each, see docs/python.md), and no cause was
 # found: Dask starts its workers by spawn (fork + exec), so the rayon threads the API tests leave
 # in this process are not inherited, every heavy call releases the GIL, and a worker's exception
 # reaches the client. Kept apart until the stall is understood.

@@ -2,7 +2,7 @@
 //! from (source, unit conversion, resampling), which samples are used (sample rule, flight phases),
 //! and the settings of identification, the Bayesian bank and the detector.
 //!
-//! Every key and its default is documented in the README ("Configuration file").
+//! Every key and its default is documented in docs/configuration.md.
 
 use std::path::{Path, PathBuf};
 

@@ -472,7 +472,7 @@ fn inspect_lists_topics_fields_types_and_counts() {
     );
 }
 
-/// `examples/px4-sample.toml` (the README's ULog example) reads the small log.
+/// `examples/px4-sample.toml` (the ULog example of docs/log-formats.md) reads the small log.
 #[test]
 fn the_px4_example_configuration_reads_the_sample_log() {
     let Some(dir) = ulog_dir() else { return };
