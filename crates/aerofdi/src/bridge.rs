@@ -280,7 +280,7 @@ pub(crate) fn core_error_in(path: &std::path::Path) -> impl Fn(aerofdi_core::Err
     }
 }
 
-/// [`core_error_in`] for a model in memory, whose every path was checked when it was read or
+/// `core_error_in` for a model in memory, whose every path was checked when it was read or
 /// fitted: a failure here is a programming error, reported as such rather than a panic.
 pub fn core_error(e: aerofdi_core::Error) -> Error {
     core_error_in(MODEL_IN_MEMORY.as_ref())(e)

@@ -14,9 +14,9 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ModelFile {
-    /// Always [`FORMAT`].
+    /// Always [`FORMAT`](crate::model::FORMAT).
     pub format: String,
-    /// Always [`VERSION`].
+    /// Always [`VERSION`](crate::model::VERSION).
     pub version: u32,
     /// The configuration's `name`.
     pub name: String,
